@@ -1,0 +1,100 @@
+"""DetectorInputs: the detector-cycle table of SPEC 9.1, one row per detector cycle.
+
+This is the single hand-over point between the world (simulated sensors, CSV files, PX4 logs)
+and the detector. Arrays are read-only; time on axis 0; ``t_s`` strictly increasing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from fwland._arrays import freeze_fields
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+#: Columns in SPEC 9.1 order, with (dtype, required, default when optional).
+COLUMNS: dict[str, tuple[Any, bool, float]] = {
+    "t_s": (np.float64, True, np.nan),
+    "armed": (np.bool_, True, np.nan),
+    "vx_m_s": (np.float64, True, np.nan),
+    "vy_m_s": (np.float64, True, np.nan),
+    "vz_m_s": (np.float64, True, np.nan),
+    "v_xy_valid": (np.bool_, False, 1.0),
+    "lpos_age_s": (np.float64, False, 0.0),
+    "airspeed_m_s": (np.float64, True, np.nan),
+    "airspeed_valid": (np.bool_, False, 1.0),
+    "ax_m_s2": (np.float64, True, np.nan),
+    "ay_m_s2": (np.float64, True, np.nan),
+    "az_m_s2": (np.float64, True, np.nan),
+    "wx_rad_s": (np.float64, True, np.nan),
+    "wy_rad_s": (np.float64, True, np.nan),
+    "wz_rad_s": (np.float64, True, np.nan),
+    "launch_waiting": (np.bool_, False, 0.0),
+    "runway_clamp": (np.bool_, False, 0.0),
+}
+
+
+@dataclass(frozen=True)
+class DetectorInputs:
+    """Inputs of each detector cycle (SPEC 9.1). Units as in the field names."""
+
+    t_s: FloatArray
+    armed: BoolArray
+    vx_m_s: FloatArray
+    vy_m_s: FloatArray
+    vz_m_s: FloatArray
+    v_xy_valid: BoolArray
+    lpos_age_s: FloatArray
+    airspeed_m_s: FloatArray
+    airspeed_valid: BoolArray
+    ax_m_s2: FloatArray
+    ay_m_s2: FloatArray
+    az_m_s2: FloatArray
+    wx_rad_s: FloatArray
+    wy_rad_s: FloatArray
+    wz_rad_s: FloatArray
+    launch_waiting: BoolArray
+    runway_clamp: BoolArray
+
+    def __post_init__(self) -> None:
+        freeze_fields(self, "t_s", dtypes={k: v[0] for k, v in COLUMNS.items()})
+        for name in COLUMNS:
+            if getattr(self, name).ndim != 1:
+                raise ValueError(
+                    f"DetectorInputs.{name} must be 1-D, got shape {getattr(self, name).shape}"
+                )
+        if self.t_s.size > 1 and not np.all(np.diff(self.t_s) > 0):
+            bad = int(np.argmax(~(np.diff(self.t_s) > 0))) + 1
+            raise ValueError(
+                f"DetectorInputs.t_s must be strictly increasing; row {bad} has "
+                f"t_s={self.t_s[bad]!r} after {self.t_s[bad - 1]!r}"
+            )
+
+    @property
+    def n(self) -> int:
+        """Number of detector cycles."""
+        return int(self.t_s.shape[0])
+
+    @classmethod
+    def from_columns(cls, columns: dict[str, Any]) -> DetectorInputs:
+        """Build from a dict of arrays; optional columns missing get their SPEC 9.1 default."""
+        missing = [k for k, (_, req, _) in COLUMNS.items() if req and k not in columns]
+        if missing:
+            raise ValueError(f"missing required detector-input column(s): {', '.join(missing)}")
+        n = len(columns["t_s"])
+        kw: dict[str, Any] = {}
+        for name, (dtype, _req, default) in COLUMNS.items():
+            if name in columns:
+                kw[name] = np.asarray(columns[name], dtype=dtype)
+            else:
+                kw[name] = np.full(n, default, dtype=dtype)
+        return cls(**kw)
+
+    def columns(self) -> dict[str, npt.NDArray[Any]]:
+        """All columns in SPEC 9.1 order."""
+        return {name: getattr(self, name) for name in COLUMNS}

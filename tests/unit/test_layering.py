@@ -1,0 +1,24 @@
+"""The pure core never imports jsbsim or the CLI library (DESIGN: imports flow one way)."""
+
+import subprocess
+import sys
+
+PURE_CORE = [
+    "fwland.trace",
+    "fwland.detector.inputs",
+]
+
+
+def test_pure_core_does_not_import_jsbsim_or_click() -> None:
+    code = (
+        "import sys, importlib\n"
+        f"for m in {PURE_CORE!r}:\n"
+        "    try:\n"
+        "        importlib.import_module(m)\n"
+        "    except ModuleNotFoundError as e:\n"
+        "        if e.name != m: raise\n"
+        "bad = [m for m in ('jsbsim', 'click', 'matplotlib', 'tqdm') if m in sys.modules]\n"
+        "print(','.join(bad))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "", f"pure core imported: {out.stdout.strip()}"
