@@ -1,0 +1,206 @@
+"""fwland.ulog: reading PX4 logs and resampling them onto the detector's cycle clock (SPEC 10).
+
+The resampling tests build topics from plain arrays (no log file); the reading tests use the
+bundled real log ../shared/data/ulog/fw_f16_v1.11.3_takeoff.ulg (skipped only if it is missing).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fwland import ulog
+from fwland.errors import FwlandError, InputFileError
+
+REPO = Path(__file__).resolve().parents[2]
+LOG = REPO.parent / "shared" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
+needs_log = pytest.mark.skipif(not LOG.is_file(), reason=f"bundled real log not found at {LOG}")
+
+
+def topics(
+    t_end_s: float = 10.0, lpos_end_s: float | None = None, **kw: ulog.Topic
+) -> ulog.LogTopics:
+    """Synthetic log: 10 Hz local position (vx = 0 until 1 s, then 5 m/s), 200 Hz IMU at rest."""
+    t_l = np.round(np.arange(0.0, (lpos_end_s or t_end_s) + 1e-9, 0.1), 6)
+    vx = np.where(t_l >= 1.0, 5.0, 0.0)
+    lpos = ulog.Topic("lpos", t_l, {"vx": vx, "vy": 0 * vx, "vz": 0 * vx})
+    t_i = np.round(np.arange(0.0, t_end_s + 1e-9, 0.005), 6)
+    z = np.zeros_like(t_i)
+    accel = ulog.Topic("accel", t_i, {"x": z, "y": z, "z": z - 9.81})
+    gyro = ulog.Topic("gyro", t_i, {"x": z, "y": z, "z": z})
+    return ulog.LogTopics(lpos=lpos, accel=accel, gyro=gyro, **kw)
+
+
+def test_hold_gives_last_sample_and_its_age() -> None:
+    idx, age = ulog.hold(np.array([-0.1, 0.0, 0.05, 0.1, 0.25]), np.array([0.0, 0.1, 0.2]))
+    assert idx.tolist() == [-1, 0, 0, 1, 2]
+    assert age[0] == np.inf
+    np.testing.assert_allclose(age[1:], [0.0, 0.05, 0.0, 0.05])
+
+
+def test_10hz_topic_is_held_for_ten_100hz_cycles() -> None:
+    inp = ulog.resample(topics(), 100.0)
+    assert inp.n == 1001
+    np.testing.assert_allclose(np.diff(inp.t_s), 0.01)
+    vx = inp.vx_m_s
+    i1 = int(np.flatnonzero(vx > 0)[0])
+    assert inp.t_s[i1] == pytest.approx(1.0)
+    assert np.all(vx[i1:] == 5.0) and np.all(vx[:i1] == 0.0)
+    # the age of the held sample counts up within each 0.1 s logging interval, minus that
+    # interval (the logger writes one sample per interval): a 10 Hz topic is never stale
+    assert inp.lpos_age_s.max() == pytest.approx(0.0, abs=1e-9)
+
+
+def test_cycle_clock_is_anchored_at_the_first_local_position_and_waits_for_the_imu() -> None:
+    tp = topics()
+    late_gyro = ulog.Topic("gyro", tp.gyro.t_s + 0.033, dict(tp.gyro.values))
+    t = ulog.cycle_clock(ulog.LogTopics(tp.lpos, tp.accel, late_gyro), 100.0)
+    assert t[0] == pytest.approx(0.04)  # first grid point after the gyro's first sample
+    assert t[-1] == pytest.approx(10.03)  # last sample of any required topic
+
+
+def test_stale_local_position_age_grows_after_the_topic_stops() -> None:
+    inp = ulog.resample(topics(lpos_end_s=5.0), 100.0)
+    # last sample at 5.0 s, logging interval 0.1 s: age = t - 5.0 - 0.1 once past 5.1 s
+    i = np.searchsorted(inp.t_s, 7.0)
+    assert inp.lpos_age_s[i] == pytest.approx(1.9)
+    assert np.all(inp.lpos_age_s[inp.t_s <= 5.1 + 1e-9] <= 1e-9)
+    assert np.all(inp.vx_m_s[inp.t_s > 5.0] == 5.0)  # the last value is held
+
+
+def test_stale_airspeed_becomes_invalid_one_interval_after_the_timeout() -> None:
+    t_a = np.arange(0.0, 4.01, 1.0)  # 1 Hz airspeed that stops at 4 s
+    asp = ulog.Topic("aspd", t_a, {"tas": np.full(t_a.shape, 3.0)})
+    inp = ulog.resample(topics(airspeed=asp), 100.0)
+    valid_t = inp.t_s[inp.airspeed_valid]
+    # staleness (age - 1 s interval) exceeds the 1 s timeout after 4 + 1 + 1 = 6 s
+    assert valid_t[-1] == pytest.approx(6.0)
+    assert np.all(inp.airspeed_valid[inp.t_s <= 6.0])
+
+
+def test_airspeed_nan_and_source_validity() -> None:
+    t_a = np.arange(0.0, 10.01, 0.1)
+    tas = np.where((t_a > 2.95) & (t_a < 4.05), np.nan, 7.0)
+    src = np.where(t_a > 6.95, 0.0, 1.0)  # ground-minus-wind from 7 s: not a physical sensor
+    asp = ulog.Topic("aspd", t_a, {"tas": tas, "physical": src})
+    inp = ulog.resample(topics(airspeed=asp), 100.0)
+    at = lambda t: bool(inp.airspeed_valid[np.searchsorted(inp.t_s, t)])  # noqa: E731
+    assert at(2.5) and not at(3.5) and at(5.0) and not at(8.0)
+    inp_any = ulog.resample(topics(airspeed=asp), 100.0, physical_airspeed_only=False)
+    assert bool(inp_any.airspeed_valid[np.searchsorted(inp_any.t_s, 8.0)])
+
+
+def test_no_airspeed_topic_means_invalid_airspeed_every_cycle() -> None:
+    inp = ulog.resample(topics(), 100.0)
+    assert not inp.airspeed_valid.any() and np.isnan(inp.airspeed_m_s).all()
+
+
+def test_armed_is_held_and_false_before_its_first_sample() -> None:
+    arm = ulog.Topic("armed", np.array([0.5, 3.0]), {"armed": np.array([1.0, 0.0])})
+    inp = ulog.resample(topics(armed=arm), 100.0)
+    t = inp.t_s
+    assert not inp.armed[t < 0.5].any()
+    assert inp.armed[(t >= 0.5) & (t < 3.0)].all() and not inp.armed[t >= 3.0].any()
+    assert ulog.resample(topics(), 100.0).armed.all()  # no arming topic: armed throughout
+
+
+def test_transitions_from_series() -> None:
+    trs = ulog.transitions_from_series(np.arange(5.0), [1, 1, 0, 0, 1], "x")
+    assert [(tr.t_s, tr.kind) for tr in trs] == [(2.0, "takeoff"), (4.0, "landing")]
+
+
+def test_topic_rejects_mismatched_shapes() -> None:
+    with pytest.raises(ValueError, match=r"Topic bad\.vx has shape \(2,\), t_s has shape \(3,\)"):
+        ulog.Topic("bad", np.arange(3.0), {"vx": np.zeros(2)})
+
+
+def test_version_decoding() -> None:
+    assert ulog._version({"ver_sw_release": 17499135}) == ((1, 11, 3), "v1.11.3")
+    assert ulog._version({"ver_sw_release": 0x010E0040})[1] == "v1.14.0-alpha"
+    assert ulog._version({"ver_sw": "abcdef1234567"})[0] is None
+
+
+@pytest.mark.parametrize(
+    ("table", "kind"),
+    [
+        ({"vehicle_type": np.array([1, 1])}, "rotary wing"),
+        ({"vehicle_type": np.array([2, 2]), "is_vtol": np.array([1, 1])}, "VTOL"),
+        ({"vehicle_type": np.array([3])}, "rover"),
+    ],
+)
+def test_non_fixed_wing_logs_are_refused(table: dict[str, np.ndarray], kind: str) -> None:
+    with pytest.raises(InputFileError, match=f"from a {kind} vehicle; fwland replays only"):
+        ulog._check_fixed_wing(Path("x.ulg"), {("vehicle_status", 0): table}, {}, [])
+
+
+def test_missing_local_position_is_a_clear_error() -> None:
+    tables = {("sensor_combined", 0): {"timestamp": np.array([1, 2])}}
+    with pytest.raises(InputFileError, match="no vehicle_local_position velocities"):
+        ulog._topics(Path("x.ulg"), tables, 0, [])
+
+
+def test_missing_pyulog_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
+    def no_module(name: str) -> None:
+        raise ModuleNotFoundError(name=name)
+
+    monkeypatch.setattr(ulog.importlib, "import_module", no_module)
+    with pytest.raises(FwlandError, match=r'pip install "fwland\[ulog\]"'):
+        ulog._pyulog()
+
+
+@pytest.fixture(scope="module")
+def real() -> ulog.LogData:
+    if not LOG.is_file():
+        pytest.skip(f"bundled real log not found at {LOG}")
+    return ulog.read_ulog(LOG)
+
+
+@needs_log
+def test_real_log_metadata(real: ulog.LogData) -> None:
+    m = real.meta
+    assert (m.px4_version, m.version_text, m.vehicle_type) == ((1, 11, 3), "v1.11.3", "fixed wing")
+    assert "LNDFW_TRIG_TIME" not in m.params
+    assert m.params["LNDFW_AIRSPD_MAX"] == 8.0 and m.params["LNDFW_VEL_Z_MAX"] == 3.0
+    assert m.params["COM_DISARM_LAND"] == 2.0
+    assert m.topic_rates_hz["vehicle_local_position"] == pytest.approx(10.0, rel=0.01)
+    assert any("sensor_combined" in n for n in m.notes)
+
+
+@needs_log
+def test_real_log_reference_and_topics(real: ulog.LogData) -> None:
+    ref = real.reference
+    assert ref.source == "vehicle_land_detected" and ref.initial_landed is True
+    assert [(round(tr.t_s, 3), tr.kind) for tr in ref.transitions] == [(52.485, "takeoff")]
+    assert real.topics.accel.source == "sensor_combined.accelerometer_m_s2"
+    assert real.topics.gyro.source == "vehicle_angular_velocity.xyz"
+    assert real.topics.airspeed is not None and real.topics.armed is not None
+    assert real.topics.airspeed.interval_s == pytest.approx(1.0, abs=0.01)
+
+
+@needs_log
+def test_truncated_log_is_refused_unless_allowed(tmp_path: Path) -> None:
+    cut = tmp_path / "cut.ulg"
+    cut.write_bytes(LOG.read_bytes()[:700_001])
+    with pytest.raises(InputFileError, match=r"truncated .*pass --allow-truncated"):
+        ulog.read_ulog(cut)
+    data = ulog.read_ulog(cut, allow_truncated=True)
+    assert any("truncated" in n for n in data.meta.notes)
+    assert data.topics.lpos.t_s[-1] < 30.0
+
+
+@needs_log
+def test_corrupt_and_foreign_files_are_refused(tmp_path: Path) -> None:
+    raw = bytearray(LOG.read_bytes())
+    raw[600_000:602_000] = b"\xab" * 2000
+    bad = tmp_path / "bad.ulg"
+    bad.write_bytes(bytes(raw))
+    with pytest.raises(InputFileError, match="corrupt"):
+        ulog.read_ulog(bad)
+    txt = tmp_path / "notes.ulg"
+    txt.write_text("hello")
+    with pytest.raises(InputFileError, match="not a PX4 ULog file"):
+        ulog.read_ulog(txt)
+    with pytest.raises(InputFileError, match="no such log file"):
+        ulog.read_ulog(tmp_path / "missing.ulg")
