@@ -496,7 +496,7 @@ class DaskExecutor:
         source = iter(tasks)
         window = max(1, self.jobs * DASK_TASKS_PER_WORKER)
         in_flight: dict[Any, Any] = {}
-        done = distributed.as_completed()
+        done = distributed.as_completed(loop=client.loop)
 
         def submit_more() -> None:
             while len(in_flight) < window:
