@@ -13,8 +13,8 @@ Implementations:
 
 * :class:`SerialExecutor`: in-process, for ``jobs=1``; the same semantics except that a crash of
   the process itself cannot be survived.
-* :class:`ProcessExecutor`: ``jobs`` long-lived worker processes started with ``forkserver`` (or
-  ``spawn``): JSBSim is not thread safe, so each worker runs one task at a time. The parent hands
+* :class:`ProcessExecutor`: ``jobs`` long-lived worker processes started with ``spawn`` (never
+  ``fork``): JSBSim is not thread safe, so each worker runs one task at a time. The parent hands
   one task to each idle worker and watches both the result pipe and the process sentinel, so it
   knows exactly which task a dead worker was running.
 * :class:`DaskExecutor`: a ``dask.distributed`` cluster (the ``fwland[dask]`` extra): an existing
@@ -237,8 +237,9 @@ def _worker_main(conn: Connection) -> None:
 
 
 def _default_start_method() -> str:
-    methods = mp.get_all_start_methods()
-    return "forkserver" if "forkserver" in methods else "spawn"
+    # spawn, not forkserver: a spawned worker sees the parent's environment and sys.path as they
+    # are now (a forkserver keeps those of its own start), at ~0.3 s per worker start.
+    return "spawn"
 
 
 def _death_reason(exitcode: int | None) -> str:
