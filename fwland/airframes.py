@@ -96,7 +96,14 @@ class Airframe:
         return tuple(self.contact_names.index(w) for w in self.wheel_names)
 
 
-_FLYING_WING_CONTACTS = ("nose", "belly", "tail", "left_wingtip", "right_wingtip")
+_FLYING_WING_CONTACTS = (
+    "nose",
+    "left_belly",
+    "right_belly",
+    "tail",
+    "left_wingtip",
+    "right_wingtip",
+)
 _AEROSONDE_CONTACTS = (
     "nose_wheel",
     "left_main_wheel",
