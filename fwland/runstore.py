@@ -193,6 +193,8 @@ class RunStore:
         out = Path(out_dir)
         settings = normalize_settings({**settings, "fwland_version": __version__})
         path = store_path(out)
+        if resume and not (path / MANIFEST_NAME).exists():
+            raise _nothing_to_resume(out)
         path.mkdir(parents=True, exist_ok=True)
         lock_fd = _lock(path, out)
         try:
@@ -211,10 +213,7 @@ class RunStore:
         path = store_path(out)
         manifest = _read_manifest(path)
         if manifest is None:
-            raise FwlandError(
-                f"--resume: there is no interrupted sweep in {out} (no {STORE_DIR}/"
-                f"{MANIFEST_NAME}); run the command without --resume to start one"
-            )
+            raise _nothing_to_resume(out)
         diffs = settings_differences(manifest.get("settings", {}), settings)
         if diffs:
             listed = "; ".join(diffs[:MAX_LISTED_DIFFERENCES])
@@ -327,6 +326,13 @@ class RunStore:
         self, et: type[BaseException] | None, ev: BaseException | None, tb: TracebackType | None
     ) -> None:
         self.close()
+
+
+def _nothing_to_resume(out: Path) -> FwlandError:
+    return FwlandError(
+        f"--resume: there is no interrupted sweep in {out} (no {STORE_DIR}/{MANIFEST_NAME}); "
+        "run the command without --resume to start one"
+    )
 
 
 def _read_manifest(path: Path) -> dict[str, Any] | None:

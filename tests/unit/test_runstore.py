@@ -118,6 +118,7 @@ def test_resume_refuses_different_settings_naming_them(tmp_path: Path) -> None:
 def test_resume_with_nothing_to_resume(tmp_path: Path) -> None:
     with pytest.raises(FwlandError, match="--resume: there is no interrupted sweep in"):
         RunStore.open(tmp_path / "new", SETTINGS, resume=True)
+    assert not (tmp_path / "new").exists()  # nothing created
 
 
 def test_fingerprint_ignores_key_order_and_tuple_vs_list() -> None:
