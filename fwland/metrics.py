@@ -151,6 +151,11 @@ POINT_METRICS: tuple[str, ...] = tuple(
     for f in fields(RunMetrics)
     if f.name not in ("has_landing", "has_launch", "failed_launch", "extra")
 )
+#: Per-point flags (bool arrays) and counts (int arrays) among POINT_METRICS; the rest float.
+BOOL_METRICS: frozenset[str] = frozenset(
+    {"missed_landing", "false_disarm", "missed_takeoff", "premature_takeoff", "disarm_in_hand"}
+)
+COUNT_METRICS: frozenset[str] = frozenset({"false_landed_count", "false_flying_count"})
 
 
 def _first_at_or_after(mask: BoolArray, i0: int) -> tuple[IntArray, BoolArray]:
@@ -390,15 +395,19 @@ def aggregate_columns() -> tuple[str, ...]:
 class Aggregator:
     """Collects :class:`RunMetrics` of one group (e.g. airframe x scenario) over runs.
 
-    Keeps only the per-point arrays needed for quantiles (``O(runs x P)`` floats per group).
+    Rates and maxima are kept as running sums / maxima (``O(P)``); only the delay metrics are
+    stored per run (``len(DELAY_STATS) x P`` floats), as quantiles need them.
+    :meth:`combined` aggregates several groups (e.g. all scenarios) without copying.
     """
 
     def __init__(self, n_points: int) -> None:
         self.n_points = n_points
-        self._rows: dict[str, list[FloatArray]] = {}
-        self._subset: dict[str, list[bool]] = {"landing": [], "launch": [], "valid": []}
         self.runs_n = 0
         self.failed_launch_n = 0
+        self.subset_n = {"landing": 0, "launch": 0, "valid": 0}
+        self._hits = {name: np.zeros(n_points) for name, _src, _sub in RATE_STATS}
+        self._max = {name: np.full(n_points, -np.inf) for name in MAX_STATS}
+        self._delays: dict[str, list[FloatArray]] = {name: [] for name, _sub in DELAY_STATS}
 
     def add(self, m: RunMetrics) -> None:
         """Add one run (its arrays must have ``n_points`` entries)."""
@@ -406,46 +415,64 @@ class Aggregator:
             raise ValueError(f"run has {m.n_points} points, aggregator {self.n_points}")
         self.runs_n += 1
         self.failed_launch_n += int(m.failed_launch)
-        self._subset["landing"].append(m.has_landing)
-        self._subset["launch"].append(m.has_launch)
-        self._subset["valid"].append(not m.failed_launch)
-        for name in POINT_METRICS:
-            self._rows.setdefault(name, []).append(np.asarray(getattr(m, name), np.float64))
+        member = {"landing": m.has_landing, "launch": m.has_launch, "valid": not m.failed_launch}
+        for sub, inside in member.items():
+            self.subset_n[sub] += int(inside)
+        for name, src, sub in RATE_STATS:
+            if member[sub]:
+                self._hits[name] += np.asarray(getattr(m, src)) > 0
+        if member["valid"]:
+            for name in MAX_STATS:
+                self._max[name] = np.maximum(self._max[name], getattr(m, name))
+        for name, sub in DELAY_STATS:
+            if member[sub]:
+                self._delays[name].append(np.asarray(getattr(m, name), dtype=np.float64))
 
-    def _stack(self, name: str, subset: str) -> FloatArray:
-        mask = np.asarray(self._subset[subset], dtype=bool)
-        if not self._rows or not mask.any():
-            return np.zeros((0, self.n_points))
-        return np.stack(self._rows[name])[mask]
+    @classmethod
+    def combined(cls, parts: Sequence[Aggregator]) -> Aggregator:
+        """One aggregator over the runs of all ``parts`` (same ``n_points``)."""
+        out = cls(parts[0].n_points if parts else 0)
+        for a in parts:
+            out.runs_n += a.runs_n
+            out.failed_launch_n += a.failed_launch_n
+            for sub in out.subset_n:
+                out.subset_n[sub] += a.subset_n[sub]
+            for name in out._hits:
+                out._hits[name] = out._hits[name] + a._hits[name]
+            for name in out._max:
+                out._max[name] = np.maximum(out._max[name], a._max[name])
+            for name in out._delays:
+                out._delays[name].extend(a._delays[name])
+        return out
 
     def table(self) -> dict[str, FloatArray]:
         """Aggregate columns (see :func:`aggregate_columns`), each ``(P,)``."""
         p = self.n_points
-        full = lambda v: np.full(p, float(v))  # noqa: E731
+
+        def full(v: float) -> FloatArray:
+            return np.full(p, float(v))
+
         out: dict[str, FloatArray] = {"runs_n": full(self.runs_n)}
-        out["landing_runs_n"] = full(sum(self._subset["landing"]))
-        out["launch_runs_n"] = full(sum(self._subset["launch"]))
+        out["landing_runs_n"] = full(self.subset_n["landing"])
+        out["launch_runs_n"] = full(self.subset_n["launch"])
         out["failed_launch_n"] = full(self.failed_launch_n)
         attempts = out["launch_runs_n"] + out["failed_launch_n"]
         self._rate(out, "failed_launch", out["failed_launch_n"], attempts)
-        for name, src, sub in RATE_STATS:
-            vals = self._stack(src, sub)
-            self._rate(out, name, (vals > 0).sum(axis=0).astype(np.float64), full(len(vals)))
-        for name, sub in DELAY_STATS:
-            vals = self._stack(name, sub)
-            all_nan = np.isnan(vals).all(axis=0) if len(vals) else np.ones(p, dtype=bool)
+        for name, _src, sub in RATE_STATS:
+            self._rate(out, name, self._hits[name].copy(), full(self.subset_n[sub]))
+        for name, _sub in DELAY_STATS:
+            rows = self._delays[name]
+            vals = np.stack(rows) if rows else np.zeros((0, p))
+            all_nan = np.isnan(vals).all(axis=0)
             vals = np.where(np.isnan(vals), np.inf, vals)
             stem = name.removesuffix("_s")
+            # a point with auto-disarm off has no disarm at all: nan, not "never"
+            off = all_nan & (name == "disarm_delay_s")
             for q, label in ((0.5, "median"), (0.95, "p95"), (1.0, "max")):
-                stat = order_statistic(vals, q)
-                # disarm delay: a point with auto-disarm off has no disarm at all -> nan
-                off = all_nan & (name == "disarm_delay_s")
-                out[f"{stem}_{label}_s"] = np.where(off, np.nan, stat)
+                out[f"{stem}_{label}_s"] = np.where(off, np.nan, order_statistic(vals, q))
         for name in MAX_STATS:
-            vals = self._stack(name, "valid")
-            out[f"{name.removesuffix('_s')}_max_s"] = (
-                vals.max(axis=0) if len(vals) else full(np.nan)
-            )
+            mx = self._max[name] if self.subset_n["valid"] else full(np.nan)
+            out[f"{name.removesuffix('_s')}_max_s"] = mx
         return {c: out[c] for c in aggregate_columns()}
 
     @staticmethod

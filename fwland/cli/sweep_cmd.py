@@ -1,0 +1,162 @@
+"""``fwland sweep``: a thin shell over :func:`fwland.sweep.run_sweep` (issue 5, issue 6)."""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from typing import Any
+
+import click
+
+from fwland.sweep import AIRSPEED_PATH_CHOICES, DEFAULT_RUNS, SweepConfig
+
+HELP = f"""Sweep LNDFW_* parameters over Monte Carlo JSBSim flights; reports per airframe.
+
+With no options: the default study (all bundled airframes, scenarios approach, hand_launch,
+loiter, ground_wind, {DEFAULT_RUNS} draws each, LNDFW_AIRSPD_MAX x LNDFW_VELI_MAX from 2 to
+14 in steps of 1 within PX4's ranges) into reports/.
+
+\b
+Examples:
+  fwland sweep
+  fwland sweep --airframe zagi --runs 20 --grid LNDFW_AIRSPD_MAX=4:10:0.5 \\
+               --grid LNDFW_VELI_MAX=2,4,8 --sensor sdp33 -o zagi_sdp33/
+  fwland sweep --params my_vehicle.params --airspeed-path both --jobs 2
+  fwland sweep --executor dask --scheduler tcp://10.0.0.5:8786 --runs 500
+  fwland sweep --resume          # continue an interrupted sweep (same options)
+"""
+
+
+def _progress_bar(enabled: bool) -> tuple[Any, Any]:
+    """(callback, closer): a tqdm bar on a terminal, nothing otherwise."""
+    if not enabled:
+        return None, lambda: None
+    from tqdm import tqdm
+
+    bar: dict[str, Any] = {}
+
+    def update(done: int, total: int) -> None:
+        if "bar" not in bar:
+            bar["bar"] = tqdm(total=total, initial=done, unit="flight", dynamic_ncols=True)
+        else:
+            bar["bar"].update(done - bar["bar"].n)
+
+    def close() -> None:
+        if "bar" in bar:
+            bar["bar"].close()
+
+    return update, close
+
+
+@click.command(help=HELP)
+@click.option("--airframe", "airframes", multiple=True, help="Airframe (repeatable; default all).")
+@click.option("--scenario", "scenarios", multiple=True, help="Scenario family (repeatable).")
+@click.option(
+    "--runs",
+    type=int,
+    default=DEFAULT_RUNS,
+    show_default=True,
+    help="Monte Carlo draws per airframe and scenario.",
+)
+@click.option(
+    "--grid",
+    "grid",
+    multiple=True,
+    metavar="NAME=START:STOP:STEP|NAME=V1,V2",
+    help="Swept parameter (repeatable; PX4 names and units, LNDFW_VELI_MAX alias).",
+)
+@click.option(
+    "--set",
+    "set_values",
+    multiple=True,
+    metavar="NAME=VALUE",
+    help="Fixed parameter value (repeatable).",
+)
+@click.option(
+    "--params",
+    "params_file",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Base values from your vehicle's QGC .params file.",
+)
+@click.option("--profile", default="px4-1.18", show_default=True, help="PX4 detector profile.")
+@click.option(
+    "--airspeed-path",
+    type=click.Choice(AIRSPEED_PATH_CHOICES),
+    default="kalman",
+    show_default=True,
+    help="Airspeed estimate fed to the detector.",
+)
+@click.option(
+    "--sensor", default="ms4525", show_default=True, help="Airspeed sensor: ms4525, sdp33 or ideal."
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Master seed.")
+@click.option("--jobs", type=int, default=None, help="Worker processes (default: all cores).")
+@click.option(
+    "--executor",
+    type=click.Choice(("process", "dask")),
+    default="process",
+    show_default=True,
+    help="Where simulations run.",
+)
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="ADDRESS",
+    help="dask scheduler address (with --executor dask; default: a local cluster).",
+)
+@click.option("--resume", is_flag=True, help="Continue an interrupted sweep in -o DIR.")
+@click.option(
+    "-o",
+    "--output",
+    "output_dir",
+    default="reports",
+    show_default=True,
+    type=click.Path(file_okay=False),
+    help="Output directory.",
+)
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary table.")
+def sweep_command(quiet: bool, **kw: Any) -> None:
+    from fwland.report import summary_lines
+    from fwland.sweep import run_sweep
+
+    config = SweepConfig(
+        airframes=tuple(kw["airframes"]),
+        scenarios=tuple(kw["scenarios"]),
+        runs=kw["runs"],
+        grid=tuple(kw["grid"]),
+        set_values=tuple(kw["set_values"]),
+        params_file=kw["params_file"],
+        profile=kw["profile"],
+        airspeed_path=kw["airspeed_path"],
+        sensor=kw["sensor"],
+        seed=kw["seed"],
+        jobs=kw["jobs"],
+        output_dir=kw["output_dir"],
+        executor=kw["executor"],
+        scheduler=kw["scheduler"],
+        resume=kw["resume"],
+        command_line=shlex.join(["fwland", *sys.argv[1:]]),
+    )
+    show = not quiet and sys.stderr.isatty()
+    update, close = _progress_bar(show)
+    try:
+        result = run_sweep(config, progress=update)
+    except KeyboardInterrupt:
+        close()
+        click.echo(
+            f"\ninterrupted; finished runs are kept in {config.output_dir}. Continue with the "
+            "same command plus --resume.",
+            err=True,
+        )
+        sys.exit(130)
+    close()
+    if quiet:
+        return
+    click.echo(
+        f"{result.n_runs} flights, {result.n_failed} failed; reports in {result.output_dir}/"
+    )
+    for line in summary_lines(result.summaries):
+        click.echo(line)
+    if result.summaries:
+        click.echo(f"rule: {result.summaries[0]['rule']}")
