@@ -1,0 +1,175 @@
+"""PX4 fixed-wing land-detector profiles as data (SPEC 2.1-2.3).
+
+A profile pins one PX4 release: its detector cycle rate, local-position timeout, which rules of
+the detector exist (switches), which parameters exist and their defaults and ranges. The
+detector code reads these switches; it is never copied per release. Adding a release means
+adding one :class:`Profile` entry to :data:`PROFILES` (and, if it introduces a genuinely new
+rule, one switch).
+
+Sources: SPEC 2.1-2.4 for ``px4-1.18`` and ``px4-1.8``; ``px4-1.11`` follows issue 7 and the
+parameter values recorded in ``data/ulog/fw_f16_v1.11.3_takeoff.ulg`` (LNDFW_AIRSPD_MAX 8,
+LNDFW_VEL_XY_MAX 5, LNDFW_VEL_Z_MAX 3, LNDFW_XYACC_MAX 8, COM_DISARM_LAND 2). The v1.11 ranges
+are taken from the v1.11 parameter metadata as best known (they only matter for validation).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+from fwland.errors import FwlandError
+
+#: (default, min, max) of one parameter in one profile; min/max may be +-inf (no bound).
+Range = tuple[float, float, float]
+
+INF = math.inf
+
+
+@dataclass(frozen=True)
+class Profile:
+    """One PX4 release of the fixed-wing land detector (SPEC 2.1).
+
+    Attributes:
+        name: profile name used on the command line (``px4-1.18``).
+        px4_release: the PX4 releases it stands for.
+        rate_hz: detector cycle rate the firmware runs at (the detector itself steps once per
+            input row; this rate is what input builders resample to).
+        lpos_timeout_s: local position older than this counts as lost (SPEC 2.2 step 3).
+        airspeed_validity: invalid or non-finite airspeed hard-resets F_as to 0 (else the raw
+            TAS is filtered every cycle and a NaN poisons F_as, SPEC 2.3).
+        invalid_airspeed_vxy_factor: LNDFW_VEL_XY_MAX is multiplied by this when airspeed is
+            invalid (0.7 in px4-1.18, 1.0 = no factor).
+        vxy_validity: the horizontal-velocity validity flag resets F_xy to 0.
+        rotation_check: LNDFW_ROT_MAX applies when both speeds are invalid.
+        launch_clamp: launch-waiting / runway clamp holds "landed" (SPEC 2.2 step 2).
+        fixed_trig_time_s: the landed trigger time when LNDFW_TRIG_TIME does not exist
+            (``None`` when it is a parameter).
+        accel_param: the PX4 name of the acceleration threshold in this release
+            (``LNDFW_XYACC_MAX`` or ``LNDFW_VELI_MAX``); the other name is accepted as alias.
+        params: PX4 parameter name -> (default, min, max) for every parameter of the release.
+        notes: one line for ``fwland params``.
+    """
+
+    name: str
+    px4_release: str
+    rate_hz: float
+    lpos_timeout_s: float
+    airspeed_validity: bool
+    invalid_airspeed_vxy_factor: float
+    vxy_validity: bool
+    rotation_check: bool
+    launch_clamp: bool
+    fixed_trig_time_s: float | None
+    accel_param: str
+    params: Mapping[str, Range] = field(default_factory=dict)
+    notes: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
+        if self.accel_param not in self.params:
+            raise ValueError(f"profile {self.name}: accel_param {self.accel_param} not in params")
+        if (self.fixed_trig_time_s is None) != ("LNDFW_TRIG_TIME" in self.params):
+            raise ValueError(f"profile {self.name}: give LNDFW_TRIG_TIME xor fixed_trig_time_s")
+
+    @property
+    def cycle_s(self) -> float:
+        """Nominal detector cycle interval (s)."""
+        return 1.0 / self.rate_hz
+
+
+PX4_1_18 = Profile(
+    name="px4-1.18",
+    px4_release="v1.18 (release/1.18, 2026-07)",
+    rate_hz=100.0,  # once per local-position sample, nominally 100 Hz (SPEC 2.1)
+    lpos_timeout_s=1.0,  # SPEC 2.2 step 3
+    airspeed_validity=True,
+    invalid_airspeed_vxy_factor=0.7,  # SPEC 2.2 step 5
+    vxy_validity=True,
+    rotation_check=True,
+    launch_clamp=True,
+    fixed_trig_time_s=None,
+    accel_param="LNDFW_XYACC_MAX",
+    params={  # SPEC 2.4, px4-1.18 column
+        "LNDFW_AIRSPD_MAX": (6.0, 2.0, 30.0),
+        "LNDFW_XYACC_MAX": (8.0, 2.0, 30.0),
+        "LNDFW_VEL_XY_MAX": (5.0, 0.5, 20.0),
+        "LNDFW_VEL_Z_MAX": (1.0, 0.1, 20.0),
+        "LNDFW_TRIG_TIME": (2.0, 0.1, INF),
+        "LNDFW_ROT_MAX": (0.5, -INF, INF),
+        "COM_DISARM_LAND": (2.0, -1.0, 20.0),
+        "COM_DISARM_PRFLT": (-1.0, -1.0, 20.0),
+        "FW_LAUN_DETCN_ON": (0.0, 0.0, 1.0),
+        "FW_LAUN_AC_THLD": (30.0, 0.0, INF),
+        "FW_LAUN_AC_T": (0.05, 0.0, 5.0),
+        "FW_LAUN_MOT_DEL": (0.0, 0.0, 10.0),
+    },
+    notes="current firmware: airspeed validity, 0.7 factor, rotation check, launch clamp",
+)
+
+PX4_1_8 = Profile(
+    name="px4-1.8",
+    px4_release="v1.7.3 - v1.8.x (2017-2018)",
+    rate_hz=50.0,  # fixed 50 Hz (SPEC 2.3)
+    lpos_timeout_s=0.5,  # SPEC 2.3
+    airspeed_validity=False,
+    invalid_airspeed_vxy_factor=1.0,
+    vxy_validity=False,
+    rotation_check=False,
+    launch_clamp=False,
+    fixed_trig_time_s=2.0,  # SPEC 2.3: no LNDFW_TRIG_TIME
+    accel_param="LNDFW_VELI_MAX",
+    params={  # SPEC 2.4, px4-1.8 column
+        "LNDFW_AIRSPD_MAX": (8.0, 4.0, 20.0),
+        "LNDFW_VELI_MAX": (8.0, 2.0, 10.0),
+        "LNDFW_VEL_XY_MAX": (5.0, 0.5, 10.0),
+        "LNDFW_VEL_Z_MAX": (10.0, 5.0, 20.0),
+        "COM_DISARM_LAND": (-1.0, -1.0, 20.0),
+        "COM_DISARM_PRFLT": (-1.0, -1.0, 20.0),
+    },
+    notes="LNDFW_VELI_MAX era: no validity handling, no rotation check, no clamp, 2 s trigger",
+)
+
+PX4_1_11 = Profile(
+    name="px4-1.11",
+    px4_release="v1.11.x (2020-2021)",
+    rate_hz=100.0,  # about 100 Hz (issue 7)
+    lpos_timeout_s=1.0,
+    airspeed_validity=True,  # NaN or stale validated airspeed resets F_as (issue 7)
+    invalid_airspeed_vxy_factor=1.0,  # no 0.7 factor yet
+    vxy_validity=False,
+    rotation_check=False,
+    launch_clamp=False,
+    fixed_trig_time_s=2.0,  # no LNDFW_TRIG_TIME before v1.14 (SPEC 10)
+    accel_param="LNDFW_XYACC_MAX",
+    params={  # defaults as recorded in the bundled v1.11.3 log
+        "LNDFW_AIRSPD_MAX": (8.0, 4.0, 20.0),
+        "LNDFW_XYACC_MAX": (8.0, 2.0, 15.0),
+        "LNDFW_VEL_XY_MAX": (5.0, 0.5, 10.0),
+        "LNDFW_VEL_Z_MAX": (3.0, 0.1, 20.0),
+        "COM_DISARM_LAND": (2.0, -1.0, 20.0),
+        "COM_DISARM_PRFLT": (-1.0, -1.0, 20.0),
+    },
+    notes="validated airspeed resets F_as; no 0.7 factor, no rotation check, no clamp, 2 s",
+)
+
+#: All profiles by name, in display order.
+PROFILES: Mapping[str, Profile] = MappingProxyType(
+    {p.name: p for p in (PX4_1_18, PX4_1_8, PX4_1_11)}
+)
+
+#: The profile used when none is given.
+DEFAULT_PROFILE = "px4-1.18"
+
+
+def get_profile(name: str) -> Profile:
+    """The profile called ``name``; :class:`FwlandError` listing the valid names otherwise."""
+    try:
+        return PROFILES[name]
+    except KeyError:
+        valid = ", ".join(PROFILES)
+        raise FwlandError(
+            f"unknown detector profile {name!r}; valid profiles: {valid} "
+            f"(default {DEFAULT_PROFILE})"
+        ) from None
