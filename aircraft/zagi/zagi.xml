@@ -1,0 +1,401 @@
+<?xml version="1.0"?>
+<!--
+  fwland JSBSim model: Zagi, 1.42 m flying wing, hand launch, belly landing.
+
+  SOURCES
+  - R. W. Beard and T. W. McLain, "Small Unmanned Aircraft: Theory and Practice", Princeton 2012,
+    Appendix E, Table E.1 (Zagi flying wing), and ch. 4 for the model structure (linear
+    coefficients, stall blend eq. 4.10, drag polar eq. 4.11, rate terms p b/2V, q c/2V).
+    The authors warn that these numbers have issues; the model is tuned only where stated below.
+  - Mass and inertia as Table E.1: m 1.56 kg, Jx 0.1147, Jy 0.0576, Jz 0.1712, Jxz 0.0015 kg m^2.
+
+  ASSUMPTIONS (every one, with the reason)
+  - Stall: blend midpoint a0 = 0.2618 rad (15 deg), M = 50. With Beard's blend the lift peaks about
+    2.6 deg before a0: C_L max = 0.78 at alpha = 12.4 deg, which is the stall angle SPEC 12.2 asks
+    for ("a0 about 10-12 deg, C_L max about 0.8-0.9"; with M = 50 a midpoint of 10-12 deg would
+    give C_L max 0.53-0.61 and a stall speed of 12.6-13.5 m/s, outside SPEC's 10-11 m/s).
+    Predicted 1 g stall speed at 1.56 kg, sea level: 11.1 m/s. The published a0 = 27 deg is not used.
+    Flat-plate lift 2 sign(a) sin^2 a cos a; fwland also adds sigma * 2|sin a|^3 to the drag.
+  - Drag: Beard's polar C_D = C_Dp + (C_L0 + C_La a)^2 / (pi e AR), C_Dp 0.0254, e 0.9,
+    AR = b^2/S = 7.81, instead of the linear C_D0 + C_Da a (0.01631, 0.2108), which turns negative
+    below a = -4.4 deg. Elevon drag: the published C_Dde = 0.3045 is used as the coefficient of
+    de^2 (per rad^2), not of |de|: the published C_m0 = -0.02338 needs about -14 deg of elevon at
+    15 m/s, and 0.3045 |de| would then triple the cruise drag (trim throttle > 0.9).
+    C_Dq, C_Db not published: 0.
+  - Side force: only C_Yb -0.07359 is published (C_Yp, C_Yr, C_Yda = 0).
+  - Yaw: C_nb = -0.00040 is published (slightly unstable); fwland adds +0.010 for the two
+    winglets the real Zagi carries (assumed), giving C_nb = +0.0096 (weakly stable, no yaw drift).
+  - Lift and drag are resolved in the stability axes (rotation by alpha only, as Beard eq. 4.19):
+    X = qS(-C_D cos a + C_L sin a), Z = qS(-C_D sin a - C_L cos a); side force and moments are body
+    axes. Aerodynamic reference point = CG (the coefficients are about the CG).
+  - Elevons: +-30 deg, 200 deg/s (assumed, like the X8), mixing de = (dr + dl)/2,
+    da = (dl - dr)/2, i.e. dl = de + da, dr = de - da, each clipped to +-30 deg. Positive de =
+    trailing edges down (C_L_de > 0, C_m_de < 0), positive da = roll right (C_l_da > 0).
+  - Propulsion: engine/zagi_motor.xml (1200 KV, 3S) + engine/zagi_prop.xml (8 in, Beard's
+    propeller curves) for about 8 N static (SPEC 12.2). Pusher at the trailing edge, thrust line
+    through the CG. Brushless motor: no zero-rpm spike.
+  - Geometry (structural frame: x aft, y right, z up, origin at the CG), estimates from photos:
+    nose (-0.22, 0, -0.04), left/right belly points (0.04, -+0.08, -0.045), tail = trailing-edge
+    centre (0.25, 0, -0.005), swept wingtips (0.30, -+0.71, 0.0). At rest it sits about level
+    (-1 deg) on nose + belly points; in a belly touchdown the tail strikes first above about
+    +10 deg pitch, the nose below about -1 deg.
+  - Contacts are STRUCTURE with explicit spring 2500 N/m and damping 60 N s/m each (foam).
+    Friction as written: static 0.5, sliding 0.35 (SPEC 12.4 foam on short dry grass).
+
+  PER-RUN FRICTION (what the simulator writes, verified on jsbsim 1.3.3)
+  - Each contact exposes read-write contact/unit[i]/static_friction_coeff and
+    contact/unit[i]/dynamic_friction_coeff (i = 0..5 in the order below); writing them after
+    load_model/run_ic changes the friction from the next step (run_ic does not reset them).
+    JSBSim's STRUCTURE contact uses the dynamic coefficient while the contact point moves
+    (> 1e-3 ft/s) and the static one when it sticks. Alternatively ground/static-friction-factor
+    scales both for all contacts.
+
+  PROPERTIES FOR THE SIMULATOR / AUTOPILOT
+  - fcs/throttle-cmd-norm (0..1), fcs/elevator-cmd-norm (-1..1, +1 = nose down),
+    fcs/aileron-cmd-norm (-1..1, +1 = roll right). Positions: fcs/elevon-left-pos-rad,
+    fcs/elevon-right-pos-rad, fcs/elevator-pos-rad, fcs/aileron-pos-rad.
+  - Contacts, index i in this order: 0 nose, 1 left_belly, 2 right_belly, 3 tail,
+    4 left_wingtip, 5 right_wingtip (all STRUCTURE, so contact/unit[i], not gear/unit[i]).
+    contact/unit[i]/WOW, contact/unit[i]/AGL-ft, contact/unit[i]/compression-ft;
+    fwland/load-<name>-n (normal load in N, computed below from spring and damping).
+  - Hand launch (SPEC 12.5): external_reactions/hold/magnitude (lbf, LOCAL frame, direction
+    external_reactions/hold/x|y|z, default 0 0 -1 = up, at the CG) and
+    external_reactions/throw/magnitude (lbf, BODY frame, direction external_reactions/throw/x|y|z,
+    default 1 0 0 = forward along the body x axis, at the CG). Release: zero both.
+    external_reactions/hold-moment/magnitude-lbsft (lbf ft, BODY frame, axis
+    external_reactions/hold-moment/l|m|n, default 1 0 0): an optional torque for the hand.
+-->
+<fdm_config name="zagi" version="2.0" release="ALPHA"
+            xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+            xsi:noNamespaceSchemaLocation="http://jsbsim.sourceforge.net/JSBSim.xsd">
+
+  <fileheader>
+    <author>fwland</author>
+    <description>Zagi flying wing (Beard and McLain 2012, Appendix E)</description>
+    <reference refID="Beard2012" author="Beard and McLain" title="Small Unmanned Aircraft: Theory and Practice" date="2012"/>
+  </fileheader>
+
+  <metrics>
+    <wingarea unit="M2"> 0.2589 </wingarea>
+    <wingspan unit="M"> 1.4224 </wingspan>
+    <chord unit="M"> 0.3302 </chord>
+    <location name="AERORP" unit="M"> <x>0</x> <y>0</y> <z>0</z> </location>
+    <location name="EYEPOINT" unit="M"> <x>0</x> <y>0</y> <z>0</z> </location>
+    <location name="VRP" unit="M"> <x>0</x> <y>0</y> <z>0</z> </location>
+  </metrics>
+
+  <!-- negated_crossproduct_inertia="false": ixz is Beard's Jxz as is (SPEC 12), verified by the
+       roll/yaw coupling test: a pure roll moment gives r_dot / p_dot = Jxz / Jz > 0. -->
+  <mass_balance negated_crossproduct_inertia="false">
+    <ixx unit="KG*M2"> 0.1147 </ixx>
+    <iyy unit="KG*M2"> 0.0576 </iyy>
+    <izz unit="KG*M2"> 0.1712 </izz>
+    <ixy unit="KG*M2"> 0 </ixy>
+    <ixz unit="KG*M2"> 0.0015 </ixz>
+    <iyz unit="KG*M2"> 0 </iyz>
+    <emptywt unit="KG"> 1.56 </emptywt>
+    <location name="CG" unit="M"> <x>0</x> <y>0</y> <z>0</z> </location>
+  </mass_balance>
+
+  <ground_reactions>
+    <contact type="STRUCTURE" name="nose">
+      <location unit="M"> <x>-0.22</x> <y>0</y> <z>-0.04</z> </location>
+      <static_friction> 0.5 </static_friction>
+      <dynamic_friction> 0.35 </dynamic_friction>
+      <spring_coeff unit="N/M"> 2500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+    </contact>
+    <contact type="STRUCTURE" name="left_belly">
+      <location unit="M"> <x>0.04</x> <y>-0.08</y> <z>-0.045</z> </location>
+      <static_friction> 0.5 </static_friction>
+      <dynamic_friction> 0.35 </dynamic_friction>
+      <spring_coeff unit="N/M"> 2500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+    </contact>
+    <contact type="STRUCTURE" name="right_belly">
+      <location unit="M"> <x>0.04</x> <y>0.08</y> <z>-0.045</z> </location>
+      <static_friction> 0.5 </static_friction>
+      <dynamic_friction> 0.35 </dynamic_friction>
+      <spring_coeff unit="N/M"> 2500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+    </contact>
+    <contact type="STRUCTURE" name="tail">
+      <location unit="M"> <x>0.25</x> <y>0</y> <z>-0.005</z> </location>
+      <static_friction> 0.5 </static_friction>
+      <dynamic_friction> 0.35 </dynamic_friction>
+      <spring_coeff unit="N/M"> 2500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+    </contact>
+    <contact type="STRUCTURE" name="left_wingtip">
+      <location unit="M"> <x>0.3</x> <y>-0.71</y> <z>0.0</z> </location>
+      <static_friction> 0.5 </static_friction>
+      <dynamic_friction> 0.35 </dynamic_friction>
+      <spring_coeff unit="N/M"> 2500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+    </contact>
+    <contact type="STRUCTURE" name="right_wingtip">
+      <location unit="M"> <x>0.3</x> <y>0.71</y> <z>0.0</z> </location>
+      <static_friction> 0.5 </static_friction>
+      <dynamic_friction> 0.35 </dynamic_friction>
+      <spring_coeff unit="N/M"> 2500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+    </contact>
+  </ground_reactions>
+
+  <external_reactions>
+    <force name="hold" frame="LOCAL" unit="LBS">
+      <location unit="M"> <x>0</x> <y>0</y> <z>0</z> </location>
+      <direction> <x>0</x> <y>0</y> <z>-1</z> </direction>
+    </force>
+    <force name="throw" frame="BODY" unit="LBS">
+      <location unit="M"> <x>0</x> <y>0</y> <z>0</z> </location>
+      <direction> <x>1</x> <y>0</y> <z>0</z> </direction>
+    </force>
+    <moment name="hold-moment" frame="BODY" unit="LBSFT">
+      <direction> <x>1</x> <y>0</y> <z>0</z> </direction>
+    </moment>
+  </external_reactions>
+
+  <propulsion>
+    <engine file="zagi_motor">
+      <thruster file="zagi_prop">
+        <location unit="M"> <x>0.27</x> <y>0</y> <z>0</z> </location>
+        <orient unit="DEG"> <roll>0</roll> <pitch>0</pitch> <yaw>0</yaw> </orient>
+        <sense> 1 </sense>
+      </thruster>
+    </engine>
+  </propulsion>
+
+  <flight_control name="fwland elevons">
+    <channel name="throttle">
+      <pure_gain name="throttle">
+        <input>fcs/throttle-cmd-norm</input>
+        <gain>1</gain>
+        <clipto> <min>0</min> <max>1</max> </clipto>
+        <output>fcs/throttle-pos-norm</output>
+      </pure_gain>
+    </channel>
+    <channel name="elevons">
+      <summer name="elevon left cmd">
+        <input>fcs/elevator-cmd-norm</input>
+        <input>fcs/aileron-cmd-norm</input>
+        <clipto> <min>-1</min> <max>1</max> </clipto>
+        <output>fcs/elevon-left-cmd-norm</output>
+      </summer>
+      <summer name="elevon right cmd">
+        <input>fcs/elevator-cmd-norm</input>
+        <input>-fcs/aileron-cmd-norm</input>
+        <clipto> <min>-1</min> <max>1</max> </clipto>
+        <output>fcs/elevon-right-cmd-norm</output>
+      </summer>
+      <!-- 200 deg/s over 30 deg travel = 6.667 per second (normalised) -->
+      <actuator name="elevon left actuator">
+        <input>fcs/elevon-left-cmd-norm</input>
+        <rate_limit>6.667</rate_limit>
+        <clipto> <min>-1</min> <max>1</max> </clipto>
+        <output>fcs/elevon-left-pos-norm</output>
+      </actuator>
+      <actuator name="elevon right actuator">
+        <input>fcs/elevon-right-cmd-norm</input>
+        <rate_limit>6.667</rate_limit>
+        <clipto> <min>-1</min> <max>1</max> </clipto>
+        <output>fcs/elevon-right-pos-norm</output>
+      </actuator>
+      <pure_gain name="elevon left rad">
+        <input>fcs/elevon-left-pos-norm</input>
+        <gain>0.523599</gain>
+        <output>fcs/elevon-left-pos-rad</output>
+      </pure_gain>
+      <pure_gain name="elevon right rad">
+        <input>fcs/elevon-right-pos-norm</input>
+        <gain>0.523599</gain>
+        <output>fcs/elevon-right-pos-rad</output>
+      </pure_gain>
+      <fcs_function name="elevator equivalent">
+        <function>
+          <product> <value>0.5</value>
+            <sum> <property>fcs/elevon-left-pos-rad</property> <property>fcs/elevon-right-pos-rad</property> </sum>
+          </product>
+        </function>
+        <output>fcs/elevator-pos-rad</output>
+      </fcs_function>
+      <fcs_function name="aileron equivalent">
+        <function>
+          <product> <value>0.5</value>
+            <difference> <property>fcs/elevon-left-pos-rad</property> <property>fcs/elevon-right-pos-rad</property> </difference>
+          </product>
+        </function>
+        <output>fcs/aileron-pos-rad</output>
+      </fcs_function>
+    </channel>
+  </flight_control>
+
+  <system name="fwland contact loads">
+    <!-- Normal load of each contact in N: max(0, k * compression + b * compression speed) while
+         WOW, the same law FGLGear uses for a linear spring/damper (k 2500 N/m, b 60 N s/m). -->
+    <channel name="loads">
+      <fcs_function name="load nose"><function><product><property>contact/unit[0]/WOW</property><max><value>0</value><sum>
+        <product><value>762.0</value><property>contact/unit[0]/compression-ft</property></product>
+        <product><value>18.288</value><property>contact/unit[0]/compression-velocity-fps</property></product>
+      </sum></max></product></function><output>fwland/load-nose-n</output></fcs_function>
+      <fcs_function name="load left_belly"><function><product><property>contact/unit[1]/WOW</property><max><value>0</value><sum>
+        <product><value>762.0</value><property>contact/unit[1]/compression-ft</property></product>
+        <product><value>18.288</value><property>contact/unit[1]/compression-velocity-fps</property></product>
+      </sum></max></product></function><output>fwland/load-left_belly-n</output></fcs_function>
+      <fcs_function name="load right_belly"><function><product><property>contact/unit[2]/WOW</property><max><value>0</value><sum>
+        <product><value>762.0</value><property>contact/unit[2]/compression-ft</property></product>
+        <product><value>18.288</value><property>contact/unit[2]/compression-velocity-fps</property></product>
+      </sum></max></product></function><output>fwland/load-right_belly-n</output></fcs_function>
+      <fcs_function name="load tail"><function><product><property>contact/unit[3]/WOW</property><max><value>0</value><sum>
+        <product><value>762.0</value><property>contact/unit[3]/compression-ft</property></product>
+        <product><value>18.288</value><property>contact/unit[3]/compression-velocity-fps</property></product>
+      </sum></max></product></function><output>fwland/load-tail-n</output></fcs_function>
+      <fcs_function name="load left_wingtip"><function><product><property>contact/unit[4]/WOW</property><max><value>0</value><sum>
+        <product><value>762.0</value><property>contact/unit[4]/compression-ft</property></product>
+        <product><value>18.288</value><property>contact/unit[4]/compression-velocity-fps</property></product>
+      </sum></max></product></function><output>fwland/load-left_wingtip-n</output></fcs_function>
+      <fcs_function name="load right_wingtip"><function><product><property>contact/unit[5]/WOW</property><max><value>0</value><sum>
+        <product><value>762.0</value><property>contact/unit[5]/compression-ft</property></product>
+        <product><value>18.288</value><property>contact/unit[5]/compression-velocity-fps</property></product>
+      </sum></max></product></function><output>fwland/load-right_wingtip-n</output></fcs_function>
+    </channel>
+  </system>
+
+  <aerodynamics>
+    <!-- Stall blend, Beard & McLain eq. 4.10, a0 = 0.2618 rad (15 deg), M = 50: C_L peaks at 12.4 deg -->
+    <function name="aero/fwland/sigma">
+      <description>stall blend weight: 0 attached flow, 1 flat plate</description>
+      <quotient>
+        <sum>
+          <value>1</value>
+          <exp><product><value>-50</value><difference><property>aero/alpha-rad</property><value>0.2618</value></difference></product></exp>
+          <exp><product><value>50</value><sum><property>aero/alpha-rad</property><value>0.2618</value></sum></product></exp>
+        </sum>
+        <product>
+          <sum><value>1</value><exp><product><value>-50</value><difference><property>aero/alpha-rad</property><value>0.2618</value></difference></product></exp></sum>
+          <sum><value>1</value><exp><product><value>50</value><sum><property>aero/alpha-rad</property><value>0.2618</value></sum></product></exp></sum>
+        </product>
+      </quotient>
+    </function>
+    <function name="aero/fwland/CL-linear">
+      <description>attached-flow lift C_L0 + C_La a</description>
+      <sum><value>0.09167</value><product><value>3.5016</value><property>aero/alpha-rad</property></product></sum>
+    </function>
+    <function name="aero/fwland/CL-static">
+      <description>C_L(alpha) = (1-sigma)(C_L0 + C_La a) + sigma 2 sign(a) sin^2 a cos a</description>
+      <sum>
+        <product>
+          <difference><value>1</value><property>aero/fwland/sigma</property></difference>
+          <property>aero/fwland/CL-linear</property>
+        </product>
+        <product>
+          <property>aero/fwland/sigma</property><value>2</value>
+          <sin><property>aero/alpha-rad</property></sin>
+          <abs><sin><property>aero/alpha-rad</property></sin></abs>
+          <cos><property>aero/alpha-rad</property></cos>
+        </product>
+      </sum>
+    </function>
+    <function name="aero/fwland/CL">
+      <description>C_L = C_L(alpha) + C_Lq q c/2V + C_Lde de</description>
+      <sum>
+        <property>aero/fwland/CL-static</property>
+        <product><value>2.8932</value><property>aero/ci2vel</property><property>velocities/q-aero-rad_sec</property></product>
+        <product><value>0.2724</value><property>fcs/elevator-pos-rad</property></product>
+      </sum>
+    </function>
+    <function name="aero/fwland/CD">
+      <description>C_D = C_Dp + (C_L0 + C_La a)^2/(pi e AR) + C_Dde de^2 + sigma 2|sin a|^3, pi e AR = 22.08</description>
+      <sum>
+        <value>0.0254</value>
+        <quotient>
+          <product><property>aero/fwland/CL-linear</property><property>aero/fwland/CL-linear</property></product>
+          <value>22.08</value>
+        </quotient>
+        <product><value>0.3045</value><property>fcs/elevator-pos-rad</property><property>fcs/elevator-pos-rad</property></product>
+        <product>
+          <property>aero/fwland/sigma</property><value>2</value>
+          <abs><sin><property>aero/alpha-rad</property></sin></abs>
+          <abs><sin><property>aero/alpha-rad</property></sin></abs>
+          <abs><sin><property>aero/alpha-rad</property></sin></abs>
+        </product>
+      </sum>
+    </function>
+
+    <axis name="X">
+      <function name="aero/force/X">
+        <description>qS(-C_D cos a + C_L sin a), stability to body axes</description>
+        <product>
+          <property>aero/qbar-psf</property><property>metrics/Sw-sqft</property>
+          <sum>
+            <product><value>-1</value><property>aero/fwland/CD</property><cos><property>aero/alpha-rad</property></cos></product>
+            <product><property>aero/fwland/CL</property><sin><property>aero/alpha-rad</property></sin></product>
+          </sum>
+        </product>
+      </function>
+    </axis>
+    <axis name="Z">
+      <function name="aero/force/Z">
+        <description>qS(-C_D sin a - C_L cos a), stability to body axes</description>
+        <product>
+          <property>aero/qbar-psf</property><property>metrics/Sw-sqft</property>
+          <sum>
+            <product><value>-1</value><property>aero/fwland/CD</property><sin><property>aero/alpha-rad</property></sin></product>
+            <product><value>-1</value><property>aero/fwland/CL</property><cos><property>aero/alpha-rad</property></cos></product>
+          </sum>
+        </product>
+      </function>
+    </axis>
+    <axis name="Y">
+      <function name="aero/force/Y">
+        <description>qS C_Yb b</description>
+        <product>
+          <property>aero/qbar-psf</property><property>metrics/Sw-sqft</property>
+          <value>-0.07359</value><property>aero/beta-rad</property>
+        </product>
+      </function>
+    </axis>
+    <axis name="ROLL">
+      <function name="aero/moment/roll">
+        <description>qSb(C_lb b + C_lp p b/2V + C_lr r b/2V + C_lda da)</description>
+        <product>
+          <property>aero/qbar-psf</property><property>metrics/Sw-sqft</property><property>metrics/bw-ft</property>
+          <sum>
+            <product><value>-0.02854</value><property>aero/beta-rad</property></product>
+            <product><value>-0.3209</value><property>aero/bi2vel</property><property>velocities/p-aero-rad_sec</property></product>
+            <product><value>0.03066</value><property>aero/bi2vel</property><property>velocities/r-aero-rad_sec</property></product>
+            <product><value>0.1682</value><property>fcs/aileron-pos-rad</property></product>
+          </sum>
+        </product>
+      </function>
+    </axis>
+    <axis name="PITCH">
+      <function name="aero/moment/pitch">
+        <description>qSc(C_m0 + C_ma a + C_mq q c/2V + C_mde de)</description>
+        <product>
+          <property>aero/qbar-psf</property><property>metrics/Sw-sqft</property><property>metrics/cbarw-ft</property>
+          <sum>
+            <value>-0.02338</value>
+            <product><value>-0.5675</value><property>aero/alpha-rad</property></product>
+            <product><value>-1.3990</value><property>aero/ci2vel</property><property>velocities/q-aero-rad_sec</property></product>
+            <product><value>-0.3254</value><property>fcs/elevator-pos-rad</property></product>
+          </sum>
+        </product>
+      </function>
+    </axis>
+    <axis name="YAW">
+      <function name="aero/moment/yaw">
+        <description>qSb(C_nb b + C_np p b/2V + C_nr r b/2V + C_nda da), C_nb = -0.00040 + 0.010 (winglets)</description>
+        <product>
+          <property>aero/qbar-psf</property><property>metrics/Sw-sqft</property><property>metrics/bw-ft</property>
+          <sum>
+            <product><value>0.0096</value><property>aero/beta-rad</property></product>
+            <product><value>-0.01297</value><property>aero/bi2vel</property><property>velocities/p-aero-rad_sec</property></product>
+            <product><value>-0.00434</value><property>aero/bi2vel</property><property>velocities/r-aero-rad_sec</property></product>
+            <product><value>-0.00328</value><property>fcs/aileron-pos-rad</property></product>
+          </sum>
+        </product>
+      </function>
+    </axis>
+  </aerodynamics>
+</fdm_config>
