@@ -453,7 +453,6 @@ def run_sweep(config: SweepConfig, progress: ProgressFn | None = None) -> SweepR
 
     plan = plan_sweep(config)
     out = plan.output_dir
-    out.mkdir(parents=True, exist_ok=True)
     with RunStore.open(out, plan.settings(), resume=config.resume) as store:
         remove_stale(out / f"{af}.json" for af in plan.airframes)
         remove_temporaries(out)
