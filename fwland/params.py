@@ -306,7 +306,10 @@ def _grid_values(name: str, text: str, spec: ParamSpec) -> tuple[float, ...]:
             raise ParamError(
                 f"--grid {name}={text}: need STEP > 0 and STOP >= START (example: {name}=4:10:0.5)"
             )
-        count = math.floor((stop - start) / step + 1e-9) + 1  # STOP inclusive within 1e-9 STEP
+        span = (stop - start) / step
+        if not math.isfinite(span):  # inf or nan bounds (found by tests/property/test_fuzz_params)
+            raise ParamError(f"--grid {name}={text}: START, STOP and STEP must be finite numbers")
+        count = math.floor(span + 1e-9) + 1  # STOP inclusive within 1e-9 STEP
         if count > MAX_GRID_VALUES:
             raise ParamError(
                 f"--grid {name}={text} gives {count} values; at most {MAX_GRID_VALUES}"

@@ -1,0 +1,105 @@
+"""Fuzz: the .params reader and the --grid / --set parsers never crash on arbitrary text.
+
+Arbitrary input either gives a valid result or raises :class:`FwlandError` (which the CLI turns
+into one line and exit code 2); anything else would be a traceback for the user (issue 6).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from pathlib import Path
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from fwland.errors import FwlandError
+from fwland.params import (
+    param_specs,
+    parse_assignments,
+    parse_grid,
+    parse_params_text,
+    read_params_file,
+)
+from fwland.profiles import PROFILES
+
+NAMES = sorted({n for p in PROFILES for s in param_specs(p).values() for n in (s.name, *s.aliases)})
+NUMBERS = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(-(10**30), 10**30).map(str),
+    st.sampled_from(
+        ["nan", "inf", "-inf", "1e309", "0x10", "1_0", "", " ", "١٢", "5.", ".5", "-0"]
+    ),
+    st.text(max_size=6),
+)
+NAME = st.one_of(
+    st.sampled_from(NAMES), st.sampled_from(NAMES).map(str.lower), st.text(max_size=12)
+)
+PROFILE = st.sampled_from(sorted(PROFILES))
+
+
+def _grid_item() -> st.SearchStrategy[str]:
+    rng = st.tuples(NUMBERS, NUMBERS, NUMBERS).map(":".join)
+    lst = st.lists(NUMBERS, min_size=1, max_size=5).map(",".join)
+    extra = st.lists(NUMBERS, min_size=1, max_size=5).map(":".join)
+    return st.tuples(NAME, st.sampled_from(["=", "", "==", " = "]), st.one_of(rng, lst, extra)).map(
+        "".join
+    )
+
+
+def _params_line() -> st.SearchStrategy[str]:
+    fields = st.lists(st.one_of(NUMBERS, NAME), min_size=0, max_size=7)
+    structured = st.tuples(NUMBERS, NUMBERS, NAME, NUMBERS, NUMBERS).map(list)
+    sep = st.sampled_from(["\t", " ", ",", "\t\t"])
+    return st.tuples(st.one_of(fields, structured), sep).map(lambda t: t[1].join(t[0]))
+
+
+def _check_values(ps: object) -> None:
+    assert isinstance(ps, dict)
+    for values in ps.values():
+        vals = values if isinstance(values, tuple) else (values,)
+        assert vals and all(isinstance(v, float) and math.isfinite(v) for v in vals)
+
+
+@settings(max_examples=300)
+@given(st.lists(st.one_of(_grid_item(), st.text(max_size=30)), max_size=4), PROFILE)
+def test_grid_parser_never_crashes(items: list[str], profile: str) -> None:
+    try:
+        grid = parse_grid(items, profile)
+    except FwlandError:
+        return
+    _check_values(grid)
+
+
+@settings(max_examples=200)
+@given(st.lists(st.one_of(_grid_item(), st.text(max_size=30)), max_size=4), PROFILE)
+def test_set_parser_never_crashes(items: list[str], profile: str) -> None:
+    try:
+        values = parse_assignments(items, profile)
+    except FwlandError:
+        return
+    _check_values(values)
+
+
+@settings(max_examples=300)
+@given(
+    st.lists(st.one_of(_params_line(), st.text(max_size=40), st.just("# comment")), max_size=8),
+    st.sampled_from(["\n", "\r\n", "\r"]),
+    PROFILE,
+)
+def test_params_text_never_crashes(lines: list[str], newline: str, profile: str) -> None:
+    try:
+        pf = parse_params_text(newline.join(lines), profile, "fuzz.params")
+    except FwlandError as exc:
+        assert "fuzz.params" in str(exc) or "line" in str(exc)
+        return
+    assert all(math.isfinite(v) for v in pf.values.values())
+
+
+@settings(max_examples=150, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.binary(max_size=200))
+def test_params_file_never_crashes(tmp_path: Path, data: bytes) -> None:
+    path = tmp_path / "fuzz.params"
+    path.write_bytes(data)
+    with contextlib.suppress(FwlandError):
+        read_params_file(path)
