@@ -388,33 +388,60 @@ def _points(
     return base, points, disarm
 
 
+def evaluate_trace(
+    trace: Any,
+    points: Sequence[Any],
+    *,
+    sensor: Any,
+    airspeed_path: str,
+    profile: str,
+    seed: int,
+    base: Any = None,
+) -> RunMetrics:
+    """Tiers 2 and 3 on one simulated trace: sensors/estimation -> detector grid -> metrics.
+
+    ``points``: ParamSets of one profile; returns metrics with arrays ``(len(points),)``.
+    """
+    from fwland.detector.fixedwing import run_grid
+    from fwland.inputs import build_detector_inputs
+
+    inputs = build_detector_inputs(
+        trace,
+        sensor=sensor,
+        airspeed_path=airspeed_path,
+        profile=profile,
+        seed=seed,
+        params=base if base is not None else points[0],
+    )
+    grid = run_grid(inputs, points)
+    truth = truth_at(trace, np.asarray(grid.t_s))
+    disarm = np.array([float(p["COM_DISARM_LAND"]) for p in points])
+    return run_metrics(truth, grid, disarm)
+
+
 def run_sim_point(task: SimTask) -> dict[str, Any]:
     """Simulate one draw, then per airspeed path: sensors -> detector grid -> metrics."""
-    from fwland.detector.fixedwing import run_grid
     from fwland.faults import maybe_inject
-    from fwland.inputs import build_detector_inputs
     from fwland.scenarios import draw_scenario
     from fwland.sim import simulate
 
     t0 = time.perf_counter()
     maybe_inject(task.key)
-    base, points, disarm = _points(
+    base, points, _disarm = _points(
         task.profile, task.base_values, task.grid_names, task.point_values
     )
     trace = simulate(draw_scenario(task.airframe, task.scenario, task.seed, task.draw_index))
     out: dict[str, Any] = {"failed_launch": bool(trace.failed_launch), "metrics": {}}
     for path in task.airspeed_paths:
-        inputs = build_detector_inputs(
+        m = evaluate_trace(
             trace,
+            points,
             sensor=task.sensor,
             airspeed_path=path,
             profile=task.profile,
             seed=task.seed,
-            params=base,
+            base=base,
         )
-        grid = run_grid(inputs, points)
-        truth = truth_at(trace, np.asarray(grid.t_s))
-        m = run_metrics(truth, grid, disarm)
         out["has_landing"], out["has_launch"] = m.has_landing, m.has_launch
         out["metrics"][path] = metrics_record(m)
     out["elapsed_s"] = time.perf_counter() - t0
