@@ -50,6 +50,8 @@ AIRSPEED_TIMEOUT_S = 1.0
 PHYSICAL_AIRSPEED_SOURCES = (1, 2, 3)
 #: vehicle_status.arming_state value for "armed" (PX4 vehicle_status msg, all releases).
 ARMING_STATE_ARMED = 2
+#: launch_detection_status.launch_detection_state "waiting for launch" (PX4 msg, v1.14+).
+LAUNCH_WAITING = 0
 #: vehicle_status.vehicle_type (PX4 msg): 1 rotary wing, 2 fixed wing, 3 rover, 4 airship.
 VEHICLE_TYPES = {0: "unknown", 1: "rotary wing", 2: "fixed wing", 3: "rover", 4: "airship"}
 #: MAV_TYPE parameter values (MAVLink MAV_TYPE) of fixed-wing airframes.
@@ -107,7 +109,8 @@ class LogTopics:
 
     lpos: vx, vy, vz [m/s NED], v_xy_valid [0/1]. airspeed: tas [m/s], physical [0/1] (or None:
     no airspeed logged). accel: x, y, z [m/s^2 FRD]. gyro: x, y, z [rad/s]. armed: armed [0/1]
-    (or None: assume armed throughout).
+    (or None: assume armed throughout). launch: waiting [0/1] from launch_detection_status (or
+    None: launch_waiting 0).
     """
 
     lpos: Topic
@@ -115,6 +118,7 @@ class LogTopics:
     gyro: Topic
     airspeed: Topic | None = None
     armed: Topic | None = None
+    launch: Topic | None = None
 
 
 @dataclass(frozen=True)
@@ -246,6 +250,8 @@ def resample(
         "wz_rad_s": gyr["z"],
     }
     cols.update(_airspeed_columns(topics.airspeed, t, physical_airspeed_only, airspeed_timeout_s))
+    if topics.launch is not None:
+        cols["launch_waiting"] = held(topics.launch, t, fill=0.0)["waiting"] > 0.5
     if topics.armed is None:
         cols["armed"] = np.ones(t.shape, dtype=bool)
     else:
@@ -416,7 +422,8 @@ def _topics(p: Path, tables: Mapping[Any, Any], start_us: int, notes: list[str])
     gyro = _imu_topic(p, tables, "gyro", "vehicle_angular_velocity", "gyro_rad", start_us, notes)
     airspeed = _airspeed(tables, start_us, notes)
     armed = _armed(tables, start_us, notes)
-    return LogTopics(lpos=lpos, accel=accel, gyro=gyro, airspeed=airspeed, armed=armed)
+    launch = _launch(tables, start_us)
+    return LogTopics(lpos, accel, gyro, airspeed=airspeed, armed=armed, launch=launch)
 
 
 def _lpos(p: Path, tables: Mapping[Any, Any], start_us: int) -> Topic:
@@ -448,6 +455,16 @@ def _airspeed(tables: Mapping[Any, Any], start_us: int, notes: list[str]) -> Top
         return Topic(f"{name}.true_airspeed_m_s", _t(data, start_us), vals)
     notes.append("no airspeed in the log: airspeed invalid every cycle (F_as reset to 0)")
     return None
+
+
+def _launch(tables: Mapping[Any, Any], start_us: int) -> Topic | None:
+    """Launch detector state (PX4 v1.14+ launch_detection_status; 0 = waiting for launch)."""
+    data = tables.get(("launch_detection_status", 0))
+    if data is None or "launch_detection_state" not in data:
+        return None
+    waiting = (np.asarray(data["launch_detection_state"]) == LAUNCH_WAITING).astype(np.float64)
+    return Topic("launch_detection_status.launch_detection_state", _t(data, start_us),
+                 {"waiting": waiting})  # fmt: skip
 
 
 def _armed(tables: Mapping[Any, Any], start_us: int, notes: list[str]) -> Topic | None:

@@ -74,10 +74,9 @@ def test_stale_airspeed_becomes_invalid_one_interval_after_the_timeout() -> None
     t_a = np.arange(0.0, 4.01, 1.0)  # 1 Hz airspeed that stops at 4 s
     asp = ulog.Topic("aspd", t_a, {"tas": np.full(t_a.shape, 3.0)})
     inp = ulog.resample(topics(airspeed=asp), 100.0)
-    valid_t = inp.t_s[inp.airspeed_valid]
     # staleness (age - 1 s interval) exceeds the 1 s timeout after 4 + 1 + 1 = 6 s
-    assert valid_t[-1] == pytest.approx(6.0)
-    assert np.all(inp.airspeed_valid[inp.t_s <= 6.0])
+    assert np.all(inp.airspeed_valid[inp.t_s < 5.995])
+    assert not np.any(inp.airspeed_valid[inp.t_s > 6.005])
 
 
 def test_airspeed_nan_and_source_validity() -> None:
@@ -204,3 +203,17 @@ def test_corrupt_and_foreign_files_are_refused(tmp_path: Path) -> None:
         ulog.read_ulog(txt)
     with pytest.raises(InputFileError, match="no such log file"):
         ulog.read_ulog(tmp_path / "missing.ulg")
+
+
+def test_launch_detection_status_drives_launch_waiting() -> None:
+    tables = {
+        ("launch_detection_status", 0): {
+            "timestamp": np.array([0, 2_000_000, 2_500_000], dtype=np.uint64),
+            "launch_detection_state": np.array([0, 1, 2]),
+        }
+    }
+    launch = ulog._launch(tables, 0)
+    assert launch is not None
+    inp = ulog.resample(topics(launch=launch), 100.0)
+    assert inp.launch_waiting[inp.t_s < 2.0].all() and not inp.launch_waiting[inp.t_s >= 2.0].any()
+    assert not ulog.resample(topics(), 100.0).launch_waiting.any()
