@@ -5,10 +5,10 @@ bit-identical, SPEC 12.5), console silenced, the model loaded from
 :func:`fwland.airframes.aircraft_dir`, wind written after ``run_ic()``, turbulence seeded through
 ``simulation/randomseed`` from :func:`fwland.seeding.int_seed`, property node handles in the loop.
 
-Rates: JSBSim integrates at the airframe's ``physics_dt_s`` (or finer, an integer number of
-sub-steps per sample); the Python pilot (:mod:`fwland.autopilot`) and the recorder run once per
-output sample at ``rate_hz`` (default 200 Hz), so the Python work per JSBSim step stays small
-(see ``scripts/bench_sim.py``).
+Rates: JSBSim integrates at the airframe's ``physics_dt_s`` or :data:`MIN_PHYSICS_HZ`,
+whichever is finer (an integer number of sub-steps per sample); the Python pilot
+(:mod:`fwland.autopilot`) and the recorder run once per output sample at ``rate_hz`` (default
+200 Hz), so the Python work per JSBSim step stays small (see ``scripts/bench_sim.py``).
 
 Truth (SPEC 7): ``on_ground`` = any contact (wheel or structure) has weight on it, read per
 contact (``gear/wow`` ignores STRUCTURE); ``held`` = in the thrower's hand (before release);
@@ -53,6 +53,10 @@ REST_GROUNDSPEED_M_S = 0.1
 REST_VZ_M_S = 0.05
 REST_RATE_RAD_S = 0.01
 REST_HOLD_S = 0.5
+#: JSBSim integration rate floor. Measured on the X8 nominal approach (scripts/bench_sim.py):
+#: touchdown sink 0.455 m/s at 400 Hz, 0.411 at 600 Hz, 0.411 at 800 Hz (converged), and
+#: sim/bare-run wall-time ratio 1.70, 1.47, 1.39: 600 Hz is converged and meets <= 1.5.
+MIN_PHYSICS_HZ = 600.0
 #: Blow-up guard: any state outside these bounds means the integration diverged.
 MAX_SPEED_M_S = 150.0
 MAX_HEIGHT_M = 5000.0
@@ -458,6 +462,7 @@ def _fly(
     w_hat = wind0[:2] / max(float(np.hypot(*wind0[:2])), 1e-9)
     wn = (wind0[0] + gust * w_hat[0]) / FT_M
     we = (wind0[1] + gust * w_hat[1]) / FT_M
+    gusty = bool(np.any(gust != 0.0))
     deadline = math.inf if timeout_s is None else time.perf_counter() + timeout_s
     rows: list[list[float]] = []
     t_end, t_rest, rest_since = plan.t_max_s, math.nan, math.nan
@@ -470,23 +475,34 @@ def _fly(
     sess.fdm.suspend_integration()
     run()
     sess.fdm.resume_integration()
+    update = pilot.update
+    append = rows.append
     for i in range(len(gust)):
         row = [g() for g in getters]
         t = i * dt
-        on_ground = _observe(row, st, t, wow, agl)
-        if not (-5.0 < st.h_m < MAX_HEIGHT_M and st.va < MAX_SPEED_M_S):
+        # _observe() inlined: this loop is the simulator's Python cost per sample.
+        st.t_s = t
+        st.north_m = row[0] * R_MERIDIAN_M
+        st.east_m = row[1] * R_PRIME_M
+        st.h_m = h = row[2] * FT_M
+        st.h_lc_m = min(row[agl]) * FT_M
+        st.va = va = row[3] * FT_M
+        st.vn, st.ve, st.vd = row[7] * FT_M, row[8] * FT_M, row[9] * FT_M
+        st.p, st.q, st.r, st.phi, st.theta, st.psi = row[16:22]
+        st.on_ground = on_ground = max(row[wow]) > 0.0
+        if not (-5.0 < h < MAX_HEIGHT_M and va < MAX_SPEED_M_S):
             raise SimulationDiverged(
-                f"{sess.af.name}: state blew up at t = {t:.3f} s "
-                f"(height {st.h_m} m, airspeed {st.va} m/s)"
+                f"{sess.af.name}: state blew up at t = {t:.3f} s (height {h} m, airspeed {va} m/s)"
             )
-        pilot.update(st)
+        update(st)
         cmd.write(pilot)
         if hand_live:
             cmd.write_hand(pilot)
             hand_live = pilot.held
-        cmd.wind_n(wn[i])
-        cmd.wind_e(we[i])
-        rows.append(row)
+        if gusty:
+            cmd.wind_n(wn[i])
+            cmd.wind_e(we[i])
+        append(row)
         if on_ground and not pilot.held and _at_rest(st):
             if math.isnan(rest_since):
                 rest_since = t
@@ -711,7 +727,8 @@ def simulate(
     if not rate_hz >= 50.0:
         raise ValueError(f"rate_hz must be >= 50 Hz, got {rate_hz}")
     af = get_airframe(draw.airframe)
-    sub = max(1, math.ceil(1.0 / (rate_hz * af.physics_dt_s) - 1e-9))
+    physics_hz = max(1.0 / af.physics_dt_s, MIN_PHYSICS_HZ)
+    sub = max(1, math.ceil(physics_hz / rate_hz - 1e-9))
     dt = 1.0 / rate_hz
     key = (draw.seed, draw.airframe, draw.scenario, draw.draw_index, "jsbsim")
     sess = Session(af, dt / sub, seeding.int_seed(*key))

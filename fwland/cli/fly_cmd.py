@@ -1,0 +1,81 @@
+"""``fwland fly`` and ``fwland airframes``: thin shells over :mod:`fwland.flight`."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from fwland.airframes import AIRFRAMES
+from fwland.scenarios import SCENARIO_NAMES
+
+
+@click.command(name="fly")
+@click.option("--airframe", required=True, help="Airframe name (see `fwland airframes`).")
+@click.option("--scenario", required=True, help=f"One of: {', '.join(SCENARIO_NAMES)}.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Monte Carlo seed.")
+@click.option("--draw", "draw_index", type=int, default=0, show_default=True, help="Draw index.")
+@click.option("--rate-hz", type=float, default=200.0, show_default=True, help="Trace sample rate.")
+@click.option("--no-plot", is_flag=True, help="Skip flight.png (no matplotlib needed).")
+@click.option(
+    "-o",
+    "--output",
+    "out_dir",
+    required=True,
+    type=click.Path(file_okay=False),
+    help="Output directory (created).",
+)
+def fly_command(
+    airframe: str,
+    scenario: str,
+    seed: int,
+    draw_index: int,
+    rate_hz: float,
+    no_plot: bool,
+    out_dir: str,
+) -> None:
+    """Fly one JSBSim scenario draw; write trace.csv, events.json and flight.png.
+
+    \b
+    Example:
+      fwland fly --airframe zagi --scenario hand_launch --seed 3 -o run/
+    """
+    from fwland.flight import fly_to_dir
+
+    flight = fly_to_dir(
+        airframe,
+        scenario,
+        out_dir,
+        seed=seed,
+        draw_index=draw_index,
+        rate_hz=rate_hz,
+        plot=not no_plot,
+    )
+    tr = flight.trace
+    events = ", ".join(f"{k}={v:.3f}" for k, v in tr.events().items() if math.isfinite(v))
+    status = " FAILED LAUNCH" if tr.failed_launch else ""
+    click.echo(f"{airframe}/{scenario} seed {seed} draw {draw_index}: {tr.t_s[-1]:.1f} s{status}")
+    click.echo(f"  events: {events or 'none'}")
+    for name, path in flight.files.items():
+        click.echo(f"  wrote {name}: {path}")
+
+
+@click.command(name="airframes")
+def airframes_command() -> None:
+    """List the bundled airframes: mass, span, stall and cruise speed, scenarios.
+
+    \b
+    Example:
+      fwland airframes
+    """
+    click.echo(
+        f"{'name':<14} {'mass_kg':>7} {'span_m':>6} {'stall_m_s':>9} {'cruise_m_s':>10}  "
+        f"{'launch':<6} {'landing':<7} scenarios"
+    )
+    for name in sorted(AIRFRAMES):
+        af = AIRFRAMES[name]
+        click.echo(
+            f"{name:<14} {af.mass_kg:>7.3f} {af.span_m:>6.2f} {af.stall_speed_m_s:>9.1f} "
+            f"{af.cruise_speed_m_s:>10.1f}  {af.launch:<6} {af.landing:<7} "
+            f"{', '.join(af.scenarios)}"
+        )

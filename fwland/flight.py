@@ -1,0 +1,122 @@
+"""One flight to files: ``trace.csv``, ``events.json`` and ``flight.png`` (``fwland fly``).
+
+The CLI is a thin shell over :func:`fly_to_dir`. Later stages (sensors, detector inputs) add
+their own files next to these from the returned :class:`Flight` (``flight.trace``).
+
+Formats (byte-stable for the same inputs, DESIGN rule 11):
+
+- ``trace.csv``: every :meth:`fwland.trace.Trace.columns` column, unit-suffixed header, floats
+  as ``%.6f``, booleans as ``0``/``1``.
+- ``events.json``: airframe, scenario, seed, draw index, jsbsim version, the event times
+  (``null`` when absent), ``failed_launch``, the draw values and the trace meta.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fwland.errors import FwlandError
+from fwland.scenarios import ScenarioDraw, draw_scenario
+from fwland.trace import Trace
+
+FLOAT_FORMAT = "%.6f"
+
+
+@dataclass(frozen=True)
+class Flight:
+    """A flown draw and the files written for it."""
+
+    draw: ScenarioDraw
+    trace: Trace
+    files: Mapping[str, Path]
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict | Mapping):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.generic):
+        return _jsonable(x.item())
+    return x
+
+
+def write_trace_csv(trace: Trace, path: str | Path) -> Path:
+    """Write all trace columns to ``path`` (see the module docstring for the format)."""
+    cols = trace.columns()
+    header = ",".join(cols)
+    fmts = ["%d" if a.dtype == np.bool_ else FLOAT_FORMAT for a in cols.values()]
+    data = np.column_stack([a.astype(np.float64) for a in cols.values()])
+    out = Path(path)
+    np.savetxt(out, data, fmt=fmts, delimiter=",", header=header, comments="")
+    return out
+
+
+def events_dict(trace: Trace) -> dict[str, Any]:
+    """The content of ``events.json`` (JSON-safe: nan -> None)."""
+    m = trace.meta
+    return _jsonable(
+        {
+            "airframe": m.get("airframe"),
+            "scenario": m.get("scenario"),
+            "seed": m.get("seed"),
+            "draw_index": m.get("draw_index"),
+            "jsbsim_version": m.get("jsbsim_version"),
+            "events": trace.events(),
+            "failed_launch": trace.failed_launch,
+            "draw": m.get("draw", {}),
+            "meta": {k: v for k, v in m.items() if k != "draw"},
+        }
+    )
+
+
+def write_events_json(trace: Trace, path: str | Path) -> Path:
+    """Write ``events.json`` (sorted keys, 2-space indent)."""
+    out = Path(path)
+    out.write_text(json.dumps(events_dict(trace), indent=2, sort_keys=True) + "\n")
+    return out
+
+
+def fly_to_dir(
+    airframe: str,
+    scenario: str,
+    out_dir: str | Path,
+    *,
+    seed: int = 0,
+    draw_index: int = 0,
+    rate_hz: float = 200.0,
+    plot: bool = True,
+    timeout_s: float | None = None,
+) -> Flight:
+    """Draw, fly and write ``trace.csv``, ``events.json`` (and ``flight.png``) into ``out_dir``.
+
+    Bad airframe/scenario/seed raise :class:`FwlandError` before anything is written.
+    """
+    if seed < 0:
+        raise FwlandError(f"--seed must be >= 0, got {seed}")
+    draw = draw_scenario(airframe, scenario, seed, draw_index)
+    from fwland.sim import simulate  # JSBSim only once the inputs are valid
+
+    trace = simulate(draw, rate_hz=rate_hz, timeout_s=timeout_s)
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise FwlandError(f"output {out} exists and is not a directory; choose another -o")
+    out.mkdir(parents=True, exist_ok=True)
+    files = {
+        "trace.csv": write_trace_csv(trace, out / "trace.csv"),
+        "events.json": write_events_json(trace, out / "events.json"),
+    }
+    if plot:
+        from fwland.plots import plot_flight
+
+        files["flight.png"] = plot_flight(trace, out / "flight.png")
+    return Flight(draw, trace, files)

@@ -1,0 +1,73 @@
+"""Benchmark fwland.sim against bare JSBSim (issue 3).
+
+Prints, measured in this one run:
+
+- ``sim_over_bare_run``: wall time of a full ``approach`` run through :func:`fwland.sim.simulate`
+  divided by the wall time of the same number of bare ``FGFDMExec.run()`` steps of the same model
+  at the same step size (goal <= 1.5);
+- ``sim_seconds_per_wall_second_per_core``: simulated seconds per wall-clock second of one
+  ``simulate`` call on one core.
+
+Each figure is the best of ``--repeat`` runs (the minimum is the least noisy estimate of cost).
+
+Usage: python scripts/bench_sim.py [--airframe skywalker_x8] [--repeat 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import jsbsim
+
+from fwland import sim
+from fwland.airframes import get_airframe
+from fwland.scenarios import nominal_draw
+
+
+def bare_run_s(airframe: str, steps: int, dt_s: float) -> float:
+    """Wall time of ``steps`` bare ``run()`` calls on a fresh instance of the same model."""
+    af = get_airframe(airframe)
+    sess = sim.Session(af, dt_s, 1)
+    draw = nominal_draw(airframe, "approach")
+    wind0 = sim.mean_wind_ned_m_s(draw)
+    plan = sim._PLANNERS["approach"](sess, draw, 1.0 / 200.0, wind0)
+    sim._initialise(sess, plan.init)
+    sess.set("fcs/throttle-cmd-norm", 0.35)
+    run = sess.fdm.run
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        run()
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--airframe", default="skywalker_x8")
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args()
+    jsbsim.FGJSBBase().debug_lvl = 0
+    draw = nominal_draw(args.airframe, "approach")
+    best_sim, trace = math.inf, None
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        trace = sim.simulate(draw)
+        best_sim = min(best_sim, time.perf_counter() - t0)
+    assert trace is not None
+    phys_hz = float(trace.meta["physics_rate_hz"])
+    steps = round((trace.n - 1) * phys_hz / float(trace.meta["rate_hz"]))
+    best_bare = min(bare_run_s(args.airframe, steps, 1.0 / phys_hz) for _ in range(args.repeat))
+    sim_s = float(trace.t_s[-1])
+    print(f"airframe: {args.airframe}")
+    print(f"simulated_s: {sim_s:.2f}")
+    print(f"jsbsim_steps: {steps}")
+    print(f"physics_rate_hz: {phys_hz:.0f}")
+    print(f"sim_wall_s: {best_sim:.4f}")
+    print(f"bare_wall_s: {best_bare:.4f}")
+    print(f"sim_over_bare_run: {best_sim / best_bare:.3f}")
+    print(f"sim_seconds_per_wall_second_per_core: {sim_s / best_sim:.1f}")
+
+
+if __name__ == "__main__":
+    main()
