@@ -6,6 +6,9 @@ import sys
 PURE_CORE = [
     "fwland.trace",
     "fwland.detector.inputs",
+    "fwland.sensors",
+    "fwland.estimation",
+    "fwland.inputs",
 ]
 
 

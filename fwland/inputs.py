@@ -1,0 +1,191 @@
+"""Trace -> detector-cycle inputs (SPEC 6, 9.1): sensors, airspeed path, hold at the cycle.
+
+Pure: the Trace (truth) goes through the seeded sensor models of :mod:`fwland.sensors` and one
+airspeed path of :mod:`fwland.estimation`, and every signal is sampled at the profile's detector
+rate (100 Hz in px4-1.18, 50 Hz in px4-1.8) by holding the last sample at or before the cycle.
+
+- Cycles at ``t0 + k / rate_hz`` over the trace; the local position arrives every cycle
+  (``lpos_age_s`` 0).
+- ``armed`` is the scenario's. ``launch_waiting`` comes from
+  :func:`fwland.detector.launch.launch_waiting` (SPEC 4: norm of the trace's kinematic NED
+  acceleration, active while armed and in auto takeoff) when
+  ``trace.meta["launch_detection_on"]`` is true (then FW_LAUN_DETCN_ON = 1 whatever ``params``
+  says: the flown scenario decides) and the profile has the launch clamp. ``runway_clamp`` is
+  False.
+- ``trace.meta`` flag ``airspeed_sensor_failed`` (loiter draws) forces the ``no_sensor`` fault.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import numpy.typing as npt
+
+from fwland.detector.inputs import DetectorInputs
+from fwland.errors import FwlandError
+from fwland.estimation import (
+    AIRSPEED_PATHS,
+    WINDOW_S,
+    AirspeedEstimate,
+    KalmanConfig,
+    kalman_airspeed,
+    px4_airspeed,
+)
+from fwland.profiles import get_profile
+from fwland.sensors import (
+    G_M_S2,
+    ImuSamples,
+    SensorConfig,
+    meta_flag,
+    simulate_imu,
+    simulate_pitot,
+    simulate_velocity,
+)
+from fwland.trace import Trace
+
+if TYPE_CHECKING:
+    from fwland.params import ParamSet
+
+FloatArray = npt.NDArray[np.float64]
+_EPS_S = 1e-9
+
+
+def effective_sensor(trace: Trace, sensor: SensorConfig) -> SensorConfig:
+    """``sensor``, with the ``no_sensor`` fault when the trace says the sensor failed."""
+    if meta_flag(trace.meta, "airspeed_sensor_failed") and sensor.fault != "no_sensor":
+        return dataclasses.replace(sensor, fault="no_sensor")
+    return sensor
+
+
+def cycle_times(trace: Trace, rate_hz: float) -> FloatArray:
+    """Detector cycle times ``t0 + k/rate_hz`` within the trace (s), shape (N,)."""
+    t0, t1 = float(trace.t_s[0]), float(trace.t_s[-1])
+    n = math.floor((t1 - t0) * rate_hz + 1e-9) + 1
+    return t0 + np.arange(n) / rate_hz
+
+
+def hold_index(t_src_s: FloatArray, t_s: FloatArray) -> npt.NDArray[np.intp]:
+    """Index of the last source sample at or before each time (-1 before the first)."""
+    return np.searchsorted(t_src_s, np.asarray(t_s) + _EPS_S, side="right") - 1
+
+
+def hold(
+    t_src_s: FloatArray, values: npt.NDArray[np.generic], t_s: FloatArray, before: float | bool
+) -> npt.NDArray[np.generic]:
+    """Zero-order hold of ``values`` at ``t_s``; ``before`` where no sample exists yet."""
+    idx = hold_index(t_src_s, t_s)
+    if values.size == 0:
+        return np.full(np.shape(t_s), before)
+    return np.where(idx >= 0, values[np.maximum(idx, 0)], before)
+
+
+def longitudinal_accel(trace: Trace, imu: ImuSamples) -> FloatArray:
+    """IMU body-x kinematic acceleration ``f_x - g sin(pitch)`` (m/s^2) at the IMU times."""
+    return np.asarray(imu.f_x_m_s2 - G_M_S2 * np.sin(trace.pitch_rad), dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class AirspeedSignals:
+    """Both airspeed paths at 10 Hz, for plots and studies (``measured`` = px4 path)."""
+
+    measured: AirspeedEstimate
+    filtered: AirspeedEstimate
+
+
+def estimate_airspeed(
+    trace: Trace,
+    sensor: SensorConfig,
+    airspeed_path: str,
+    *,
+    seed: int,
+    imu: ImuSamples | None = None,
+) -> AirspeedEstimate:
+    """The 10 Hz validated TAS of one airspeed path (``kalman`` or ``px4``)."""
+    if airspeed_path not in AIRSPEED_PATHS:
+        raise FwlandError(
+            f"unknown airspeed path {airspeed_path!r}; valid: {', '.join(AIRSPEED_PATHS)}"
+        )
+    sensor = effective_sensor(trace, sensor)
+    pitot = simulate_pitot(trace, sensor, seed=seed)
+    t0, t1 = float(trace.t_s[0]), float(trace.t_s[-1])
+    if airspeed_path == "px4":
+        return px4_airspeed(pitot, t0, t1)
+    imu = imu if imu is not None else simulate_imu(trace, sensor, seed=seed)
+    cfg = KalmanConfig(sigma_p_pa=sensor.window_noise_pa(WINDOW_S))
+    est, _ = kalman_airspeed(pitot, imu.t_s, longitudinal_accel(trace, imu), t0, t1, cfg)
+    return est
+
+
+def airspeed_signals(trace: Trace, sensor: SensorConfig, *, seed: int) -> AirspeedSignals:
+    """Measured (px4 path) and filtered (kalman path) airspeed of the same run."""
+    return AirspeedSignals(
+        estimate_airspeed(trace, sensor, "px4", seed=seed),
+        estimate_airspeed(trace, sensor, "kalman", seed=seed),
+    )
+
+
+def _launch_waiting(
+    trace: Trace,
+    t_s: FloatArray,
+    armed: npt.NDArray[np.bool_],
+    profile: str,
+    params: ParamSet | None,
+) -> npt.NDArray[np.bool_]:
+    if not (meta_flag(trace.meta, "launch_detection_on") and get_profile(profile).launch_clamp):
+        return np.zeros(t_s.size, dtype=bool)
+    from fwland.detector.launch import launch_waiting
+    from fwland.params import make_params
+
+    # The flown scenario decides FW_LAUN_DETCN_ON; the other FW_LAUN_* come from ``params``.
+    ps = (params if params is not None else make_params(profile)).with_values(
+        {"FW_LAUN_DETCN_ON": 1.0}
+    )
+    acc = np.sqrt(trace.a_north_m_s2**2 + trace.a_east_m_s2**2 + trace.a_down_m_s2**2)
+    acc_c = np.asarray(hold(trace.t_s, acc, t_s, 0.0), dtype=np.float64)
+    auto_takeoff = trace.meta.get("auto_takeoff", True)
+    active = armed & bool(auto_takeoff)
+    return np.asarray(launch_waiting(t_s, acc_c, active, ps), dtype=bool)
+
+
+def build_detector_inputs(
+    trace: Trace,
+    *,
+    sensor: SensorConfig,
+    airspeed_path: str,
+    profile: str,
+    seed: int,
+    params: ParamSet | None = None,
+) -> DetectorInputs:
+    """The SPEC 9.1 detector-cycle table of one simulated run at the profile's rate."""
+    t = cycle_times(trace, get_profile(profile).rate_hz)
+    sensor = effective_sensor(trace, sensor)
+    imu = simulate_imu(trace, sensor, seed=seed)
+    vel = simulate_velocity(trace, sensor, seed=seed)
+    air = estimate_airspeed(trace, sensor, airspeed_path, seed=seed, imu=imu)
+    idx = np.maximum(hold_index(trace.t_s, t), 0)  # the first cycle is the first trace sample
+    armed = np.asarray(trace.armed[idx], dtype=bool)
+    no_pub = math.nan if sensor.fault == "no_sensor" else 0.0  # PX4's zero-initialised topic
+    cols = {
+        "t_s": t,
+        "armed": armed,
+        "vx_m_s": vel.v_north_m_s[idx],
+        "vy_m_s": vel.v_east_m_s[idx],
+        "vz_m_s": vel.v_down_m_s[idx],
+        "v_xy_valid": vel.v_xy_valid[idx],
+        "lpos_age_s": np.zeros(t.size),
+        "airspeed_m_s": hold(air.t_s, air.tas_m_s, t, no_pub),
+        "airspeed_valid": hold(air.t_s, air.valid, t, False),
+        "ax_m_s2": imu.f_x_m_s2[idx],
+        "ay_m_s2": imu.f_y_m_s2[idx],
+        "az_m_s2": imu.f_z_m_s2[idx],
+        "wx_rad_s": imu.p_rad_s[idx],
+        "wy_rad_s": imu.q_rad_s[idx],
+        "wz_rad_s": imu.r_rad_s[idx],
+        "launch_waiting": _launch_waiting(trace, t, armed, profile, params),
+        "runway_clamp": np.zeros(t.size, dtype=bool),
+    }
+    return DetectorInputs.from_columns(cols)
