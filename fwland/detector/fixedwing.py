@@ -26,7 +26,6 @@ Faithfulness notes and deliberate deviations (each has a test):
 from __future__ import annotations
 
 import math
-from array import array
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from itertools import product
@@ -35,8 +34,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fwland.detector.commander import AutoDisarm, disarm_landed_array, takeoffs
-from fwland.detector.hysteresis import Hysteresis, rise_delayed, seconds_to_us
+from fwland.detector.commander import AutoDisarm
+from fwland.detector.hysteresis import Hysteresis, seconds_to_us
 from fwland.detector.inputs import DetectorInputs
 from fwland.params import ParamSet
 from fwland.profiles import Profile
@@ -297,155 +296,7 @@ def _with_armed(c: _Cycle, armed: bool) -> _Cycle:
     return _Cycle(**{**c.__dict__, "armed": armed})
 
 
-# --- the fast form: filters once per trace, thresholds over the grid ------------------------
-
-
-@dataclass(frozen=True)
-class _Prepared:
-    """Parameter-free per-cycle quantities for one trace and profile (shapes ``(n,)``)."""
-
-    profile: Profile
-    t_us: npt.NDArray[np.int64]
-    armed_in: BoolArray
-    fresh: BoolArray  # local position fresh
-    clamp: BoolArray  # launch_waiting | runway_clamp, where the profile has the clamp
-    xy_reset: BoolArray  # F_xy := 0
-    as_invalid: BoolArray  # F_as := 0, 0.7 factor
-    rot_check: BoolArray  # both speeds invalid
-    b_u: tuple[FloatArray, ...]  # f32(b * u) per filter, as float64, filter order xy z as acc rot
-
-
-def _prepare(inputs: DetectorInputs, profile: Profile) -> _Prepared:
-    f32 = np.float32
-    with np.errstate(over="ignore", invalid="ignore"):
-        vx, vy, vz = (
-            inputs.vx_m_s.astype(f32),
-            inputs.vy_m_s.astype(f32),
-            inputs.vz_m_s.astype(f32),
-        )
-        tas = inputs.airspeed_m_s.astype(f32)
-        ax, ay = inputs.ax_m_s2.astype(f32), inputs.ay_m_s2.astype(f32)
-        wx, wy, wz = (
-            inputs.wx_rad_s.astype(f32),
-            inputs.wy_rad_s.astype(f32),
-            inputs.wz_rad_s.astype(f32),
-        )
-        b_u = (
-            B_XY * np.sqrt(vx * vx + vy * vy),
-            B_Z * np.abs(vz),
-            B_AS * tas,
-            B_ACC * np.sqrt(ax * ax + ay * ay),
-            B_ROT * np.sqrt(wx * wx + wy * wy + wz * wz),
-        )
-        age_us = np.round(inputs.lpos_age_s * 1e6)
-        fresh = np.isfinite(age_us) & (age_us < seconds_to_us(profile.lpos_timeout_s))
-    n = inputs.n
-    no = np.zeros(n, dtype=np.bool_)
-    as_invalid = ~(inputs.airspeed_valid & np.isfinite(tas)) if profile.airspeed_validity else no
-    return _Prepared(
-        profile=profile,
-        t_us=np.round(inputs.t_s * 1e6).astype(np.int64),
-        armed_in=np.asarray(inputs.armed),
-        fresh=np.asarray(fresh),
-        clamp=(inputs.launch_waiting | inputs.runway_clamp) if profile.launch_clamp else no,
-        xy_reset=~inputs.v_xy_valid if profile.vxy_validity else no,
-        as_invalid=as_invalid,
-        rot_check=(as_invalid & ~inputs.v_xy_valid) if profile.rotation_check else no,
-        b_u=tuple(np.asarray(b, dtype=np.float64) for b in b_u),
-    )
-
-
-def _filter_pass(prep: _Prepared, gate: BoolArray) -> tuple[npt.NDArray[np.float32], ...]:
-    """The five filters over the trace, updated where ``gate`` (else frozen). ``(n,)`` each.
-
-    Exact float32: each product/sum is computed in float64 and rounded to float32 through a
-    one-element ``array('f')``. A float32*float32 product is exact in float64, and rounding a
-    float64 sum or square root of float32 operands to float32 equals the float32 operation
-    (53 >= 2*24 + 2), so this matches the reference bit for bit.
-    """
-    n = gate.shape[0]
-    r = array("f", [0.0])
-    axy, az, aas, aacc, arot = (float(a) for a in (A_XY, A_Z, A_AS, A_ACC, A_ROT))
-    bxy, bz, bas, bacc, brot = (b.tolist() for b in prep.b_u)
-    xy_reset, as_reset = prep.xy_reset.tolist(), prep.as_invalid.tolist()
-    fxy = fz = fas = facc = frot = 0.0
-    out = [array("f", bytes(4 * n)) for _ in range(5)]
-    oxy, oz, oas, oacc, orot = out
-    isfinite = math.isfinite
-    for k, g in enumerate(gate.tolist()):
-        if g:
-            if xy_reset[k]:
-                fxy = 0.0
-            else:
-                r[0] = axy * fxy
-                r[0] = r[0] + bxy[k]
-                if isfinite(r[0]):
-                    fxy = r[0]
-            r[0] = az * fz
-            r[0] = r[0] + bz[k]
-            if isfinite(r[0]):
-                fz = r[0]
-            if as_reset[k]:
-                fas = 0.0
-            else:
-                r[0] = aas * fas
-                r[0] = r[0] + bas[k]
-                fas = r[0]
-            r[0] = aacc * facc
-            r[0] = r[0] + bacc[k]
-            facc = r[0]
-            r[0] = arot * frot
-            r[0] = r[0] + brot[k]
-            if isfinite(r[0]):
-                frot = r[0]
-        oxy[k], oz[k], oas[k], oacc[k], orot[k] = fxy, fz, fas, facc, frot
-    return tuple(np.frombuffer(o, dtype=np.float32) for o in out)
-
-
-def _thresholds(points: Sequence[ParamSet]) -> dict[str, npt.NDArray[np.float32]]:
-    """Per-point float32 thresholds, shape ``(P,)`` each."""
-    prof = points[0].profile_data
-
-    def col(name: str) -> npt.NDArray[np.float32]:
-        return np.array([p[name] for p in points], dtype=np.float32)
-
-    vxy = col("LNDFW_VEL_XY_MAX")
-    rot = np.array([p.get("LNDFW_ROT_MAX", math.inf) for p in points], dtype=np.float32)
-    return {
-        "as": col("LNDFW_AIRSPD_MAX"),
-        "acc": col("LNDFW_XYACC_MAX"),
-        "xy": vxy,
-        "xy_inv": vxy * F32(prof.invalid_airspeed_vxy_factor),
-        "z": col("LNDFW_VEL_Z_MAX"),
-        "rot": rot * DEG_TO_RAD_F32,
-    }
-
-
-def _raw_grid(
-    prep: _Prepared,
-    filt: tuple[npt.NDArray[np.float32], ...],
-    gate: BoolArray,
-    thr: Mapping[str, Any],
-) -> BoolArray:
-    """``raw`` ``(n, P)``: forced True where the gate is closed, else the five comparisons."""
-    fxy, fz, fas, facc, frot = filt
-    n, p = gate.shape[0], thr["as"].shape[0]
-    raw = np.empty((n, p), dtype=np.bool_)
-    np.less(fas[:, None], thr["as"][None, :], out=raw)
-    raw &= fxy[:, None] < thr["xy"][None, :]
-    raw &= fz[:, None] < thr["z"][None, :]
-    raw &= facc[:, None] < thr["acc"][None, :]
-    inv = np.flatnonzero(prep.as_invalid)
-    if inv.size:  # 0.7 factor rows: redo the F_xy comparison with the scaled threshold
-        others = (fas[inv, None] < thr["as"]) & (fz[inv, None] < thr["z"])
-        others &= facc[inv, None] < thr["acc"]
-        raw[inv] = others & (fxy[inv, None] < thr["xy_inv"][None, :])
-    rows = np.flatnonzero(prep.rot_check)
-    if rows.size:
-        raw[rows] &= frot[rows, None] < thr["rot"][None, :]
-    with np.errstate(invalid="ignore"):
-        raw |= ~gate[:, None]
-    return raw
+# --- the fast form (implemented in fwland.detector.vectorized) ----------------------------
 
 
 def grid_points(base: ParamSet, grid: Mapping[str, Sequence[float]]) -> tuple[ParamSet, ...]:
@@ -457,118 +308,23 @@ def grid_points(base: ParamSet, grid: Mapping[str, Sequence[float]]) -> tuple[Pa
     )
 
 
-#: Work on at most this many (cycle, point) cells at once (keeps the arrays in cache).
-CHUNK_CELLS = 2_000_000
-
-
-@dataclass(frozen=True)
-class _Chunk:
-    landed: BoolArray
-    raw: BoolArray
-    disarm: BoolArray
-    armed: BoolArray
-    exact: BoolArray  # (P,): False where the shared gate assumption failed
-
-
-def _evaluate(
-    prep: _Prepared,
-    filt: tuple[npt.NDArray[np.float32], ...],
-    gate: BoolArray,
-    pts: Sequence[ParamSet],
-) -> _Chunk:
-    """Thresholds, hysteresis and auto-disarm for ``pts`` on filters computed with ``gate``.
-
-    ``gate`` assumed: armed input, fresh position, clamp inactive. Points whose own feedback
-    (auto-disarm, the clamp with landed False) would change the gate are flagged not exact,
-    except the common case of a disarm that is never followed by a re-arm, which is patched:
-    from the cycle after the disarm the detector is disarmed, so raw and landed stay True.
-    """
-    n, p = gate.shape[0], len(pts)
-    t_us, armed_in = prep.t_us, prep.armed_in
-    raw = _raw_grid(prep, filt, gate, _thresholds(pts))
-    trig_us = np.array([seconds_to_us(trigger_time_s(q)) for q in pts], dtype=np.int64)
-    landed = rise_delayed(raw, t_us, trig_us)
-    exact = np.array([not np.float32(q["COM_DISARM_PRFLT"]) > 0 for q in pts], dtype=np.bool_)
-    cdl = np.array([q["COM_DISARM_LAND"] for q in pts], dtype=np.float64)
-    disarm = disarm_landed_array(landed, takeoffs(landed, armed_in), armed_in, t_us, cdl)
-    armed = np.repeat(armed_in[:, None], p, axis=1)
-    last_ok = np.full(p, n - 1, dtype=np.int64)  # gate assumption checked up to this cycle
-    rearm = np.flatnonzero(armed_in[1:] & ~armed_in[:-1]) + 1
-    for j in np.flatnonzero(disarm.any(axis=0)):
-        kd = int(np.argmax(disarm[:, j]))
-        if np.any(rearm > kd):
-            exact[j] = False
-            continue
-        landed[kd + 1 :, j] = True
-        raw[kd + 1 :, j] = True
-        disarm[kd + 1 :, j] = False
-        armed[kd + 1 :, j] = False
-        last_ok[j] = kd
-    rows = np.flatnonzero(prep.clamp & armed_in & prep.fresh)
-    if rows.size:
-        prev = np.ones((rows.size, p), dtype=np.bool_)
-        nz = rows > 0
-        prev[nz] = landed[rows[nz] - 1]
-        opened = ~prev & (rows[:, None] <= last_ok[None, :])  # clamp would not hold: gate opens
-        exact &= ~opened.any(axis=0)
-    return _Chunk(landed, raw, disarm, armed, exact)
-
-
 def run_grid(inputs: DetectorInputs, points: Sequence[ParamSet]) -> GridOutput:
     """Evaluate every parameter point on one trace; equal, exactly, to :func:`run_reference`.
 
-    ``points`` must share one profile. Returns :class:`GridOutput` with ``(n, P)`` arrays.
-    Cost: one filter pass for the trace plus a few vectorised operations per (cycle, point);
-    points whose auto-disarm is followed by a re-arm, whose clamp meets landed False, or with
-    COM_DISARM_PRFLT > 0 are recomputed with the reference (rare in practice).
+    ``points`` must share one profile. Returns :class:`GridOutput` with ``(n, P)`` arrays
+    (column-major views: ``out.landed[:, p]`` is contiguous). The filters run once for the
+    trace; thresholds, hysteresis and auto-disarm are vectorised over the grid, touching each
+    (cycle, point) cell only a few times. Points whose auto-disarm is followed by a re-arm,
+    whose clamp meets landed False, or with COM_DISARM_PRFLT > 0 change their own filter gate;
+    they are recomputed one by one (rare in practice).
     """
-    pts = tuple(points)
-    if not pts:
-        raise ValueError("run_grid needs at least one parameter point")
-    profiles = {q.profile for q in pts}
-    if len(profiles) != 1:
-        raise ValueError(f"run_grid points must share one profile, got {sorted(profiles)}")
-    prep = _prepare(inputs, pts[0].profile_data)
-    gate = prep.armed_in & prep.fresh & ~prep.clamp
-    filt = _filter_pass(prep, gate)
-    n, p = inputs.n, len(pts)
-    out = {k: np.empty((n, p), dtype=np.bool_) for k in ("landed", "raw", "disarm", "armed")}
-    step = max(1, CHUNK_CELLS // max(n, 1))
-    for c0 in range(0, p, step):
-        chunk = _evaluate(prep, filt, gate, pts[c0 : c0 + step])
-        for k in out:
-            out[k][:, c0 : c0 + step] = getattr(chunk, k)
-        for j in np.flatnonzero(~chunk.exact):
-            ref = run_reference(inputs, pts[c0 + j])
-            out["landed"][:, c0 + j] = ref.landed
-            out["raw"][:, c0 + j] = ref.landed_raw
-            out["disarm"][:, c0 + j] = ref.disarm
-            out["armed"][:, c0 + j] = ref.armed
-    return GridOutput(pts, inputs.t_s, out["landed"], out["raw"], out["disarm"], out["armed"])
+    from fwland.detector import vectorized
+
+    return vectorized.run_grid(inputs, points)
 
 
 def run_fast(inputs: DetectorInputs, params: ParamSet) -> DetectorOutput:
-    """One point through the fast form, with filter states (the ``fwland detect`` path).
+    """One point through the fast form, with filter states (the ``fwland detect`` path)."""
+    from fwland.detector import vectorized
 
-    Falls back to :func:`run_reference` when the point's own feedback changes the filter gate.
-    """
-    prep = _prepare(inputs, params.profile_data)
-    gate = prep.armed_in & prep.fresh & ~prep.clamp
-    filt = _filter_pass(prep, gate)
-    chunk = _evaluate(prep, filt, gate, (params,))
-    if not chunk.exact[0]:
-        return run_reference(inputs, params)
-    armed = chunk.armed[:, 0]
-    if not np.array_equal(armed, prep.armed_in):  # frozen after the disarm: hold the values
-        kd = int(np.argmax(chunk.disarm[:, 0]))
-        filt = tuple(np.concatenate((f[: kd + 1], np.repeat(f[kd], f.size - kd - 1))) for f in filt)
-    f64 = {c: f.astype(np.float64) for c, f in zip(FILTER_COLUMNS, filt, strict=True)}
-    return DetectorOutput(
-        t_s=inputs.t_s,
-        landed=chunk.landed[:, 0],
-        landed_raw=chunk.raw[:, 0],
-        disarm=chunk.disarm[:, 0],
-        armed=armed,
-        params=params,
-        **f64,
-    )
+    return vectorized.run_single(inputs, params)

@@ -1,0 +1,469 @@
+"""The fast form of the fixed-wing detector: one trace, many parameter points (SPEC 2-3).
+
+Used through :func:`fwland.detector.fixedwing.run_grid` / ``run_fast``; proven equal to
+:func:`~fwland.detector.fixedwing.run_reference` by property tests.
+
+How it stays exact and cheap:
+
+1. The five filters have no parameters. They are run once per trace with the gate "armed
+   input, fresh local position, no clamp" in a tight loop with exact float32 rounding.
+2. Rows (cycles) are classified against the whole grid: *uniform true* (gate closed, or every
+   filter below the smallest threshold of its parameter), *uniform false* (some filter at or
+   above its largest threshold, or NaN) and *ambiguous*. Only ambiguous rows are compared
+   point by point.
+3. The landed hysteresis is "the last raw-False row before k lies before the row from which
+   the trigger time has elapsed"; the last uniform-false row is shared, the last ambiguous
+   False row per point is accumulated over the ambiguous rows only.
+4. Auto-disarm is computed from each point's landed runs (a handful of events), not per cycle.
+5. Feedback: an auto-disarm freezes the filters until re-arm, and the clamp only holds while
+   landed. A disarm with no later re-arm is patched exactly (from the next cycle the
+   detector is disarmed: raw and landed stay True). Points whose own gate would differ
+   otherwise (re-arm after a disarm, clamp meeting landed False, COM_DISARM_PRFLT > 0) are
+   recomputed with the reference.
+
+Internally arrays are ``(P, n)`` (one contiguous row per point); the outputs are their
+transposes, shape ``(n, P)``.
+"""
+
+from __future__ import annotations
+
+import math
+from array import array
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from fwland.detector.commander import arming_start_index
+from fwland.detector.fixedwing import (
+    A_ACC,
+    A_AS,
+    A_ROT,
+    A_XY,
+    A_Z,
+    B_ACC,
+    B_AS,
+    B_ROT,
+    B_XY,
+    B_Z,
+    DEG_TO_RAD_F32,
+    FILTER_COLUMNS,
+    DetectorOutput,
+    GridOutput,
+    run_reference,
+    trigger_time_s,
+)
+from fwland.detector.hysteresis import earliest_elapsed_index, seconds_to_us
+from fwland.detector.inputs import DetectorInputs
+from fwland.params import ParamSet
+from fwland.profiles import Profile
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+IntArray = npt.NDArray[np.int64]
+F32 = np.float32
+Filters = tuple[npt.NDArray[np.float32], ...]
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """Parameter-free per-cycle quantities for one trace and profile (shapes ``(n,)``)."""
+
+    profile: Profile
+    t_us: npt.NDArray[np.int64]
+    armed_in: BoolArray
+    fresh: BoolArray  # local position fresh
+    clamp: BoolArray  # launch_waiting | runway_clamp, where the profile has the clamp
+    xy_reset: BoolArray  # F_xy := 0
+    as_invalid: BoolArray  # F_as := 0, 0.7 factor
+    rot_check: BoolArray  # both speeds invalid
+    b_u: tuple[FloatArray, ...]  # f32(b * u) per filter, as float64, filter order xy z as acc rot
+
+
+def prepare(inputs: DetectorInputs, profile: Profile) -> Prepared:
+    f32 = np.float32
+    with np.errstate(over="ignore", invalid="ignore"):
+        vx, vy, vz = (
+            inputs.vx_m_s.astype(f32),
+            inputs.vy_m_s.astype(f32),
+            inputs.vz_m_s.astype(f32),
+        )
+        tas = inputs.airspeed_m_s.astype(f32)
+        ax, ay = inputs.ax_m_s2.astype(f32), inputs.ay_m_s2.astype(f32)
+        wx, wy, wz = (
+            inputs.wx_rad_s.astype(f32),
+            inputs.wy_rad_s.astype(f32),
+            inputs.wz_rad_s.astype(f32),
+        )
+        b_u = (
+            B_XY * np.sqrt(vx * vx + vy * vy),
+            B_Z * np.abs(vz),
+            B_AS * tas,
+            B_ACC * np.sqrt(ax * ax + ay * ay),
+            B_ROT * np.sqrt(wx * wx + wy * wy + wz * wz),
+        )
+        age_us = np.round(inputs.lpos_age_s * 1e6)
+        fresh = np.isfinite(age_us) & (age_us < seconds_to_us(profile.lpos_timeout_s))
+    n = inputs.n
+    no = np.zeros(n, dtype=np.bool_)
+    as_invalid = ~(inputs.airspeed_valid & np.isfinite(tas)) if profile.airspeed_validity else no
+    return Prepared(
+        profile=profile,
+        t_us=np.round(inputs.t_s * 1e6).astype(np.int64),
+        armed_in=np.asarray(inputs.armed),
+        fresh=np.asarray(fresh),
+        clamp=(inputs.launch_waiting | inputs.runway_clamp) if profile.launch_clamp else no,
+        xy_reset=~inputs.v_xy_valid if profile.vxy_validity else no,
+        as_invalid=as_invalid,
+        rot_check=(as_invalid & ~inputs.v_xy_valid) if profile.rotation_check else no,
+        b_u=tuple(np.asarray(b, dtype=np.float64) for b in b_u),
+    )
+
+
+def filter_pass(prep: Prepared, gate: BoolArray) -> tuple[npt.NDArray[np.float32], ...]:
+    """The five filters over the trace, updated where ``gate`` (else frozen). ``(n,)`` each.
+
+    Exact float32: each product/sum is computed in float64 and rounded to float32 through a
+    one-element ``array('f')``. A float32*float32 product is exact in float64, and rounding a
+    float64 sum or square root of float32 operands to float32 equals the float32 operation
+    (53 >= 2*24 + 2), so this matches the reference bit for bit.
+    """
+    n = gate.shape[0]
+    r = array("f", [0.0])
+    axy, az, aas, aacc, arot = (float(a) for a in (A_XY, A_Z, A_AS, A_ACC, A_ROT))
+    bxy, bz, bas, bacc, brot = (b.tolist() for b in prep.b_u)
+    xy_reset, as_reset = prep.xy_reset.tolist(), prep.as_invalid.tolist()
+    fxy = fz = fas = facc = frot = 0.0
+    out = [array("f", bytes(4 * n)) for _ in range(5)]
+    oxy, oz, oas, oacc, orot = out
+    isfinite = math.isfinite
+    for k, g in enumerate(gate.tolist()):
+        if g:
+            if xy_reset[k]:
+                fxy = 0.0
+            else:
+                r[0] = axy * fxy
+                r[0] = r[0] + bxy[k]
+                if isfinite(r[0]):
+                    fxy = r[0]
+            r[0] = az * fz
+            r[0] = r[0] + bz[k]
+            if isfinite(r[0]):
+                fz = r[0]
+            if as_reset[k]:
+                fas = 0.0
+            else:
+                r[0] = aas * fas
+                r[0] = r[0] + bas[k]
+                fas = r[0]
+            r[0] = aacc * facc
+            r[0] = r[0] + bacc[k]
+            facc = r[0]
+            r[0] = arot * frot
+            r[0] = r[0] + brot[k]
+            if isfinite(r[0]):
+                frot = r[0]
+        oxy[k], oz[k], oas[k], oacc[k], orot[k] = fxy, fz, fas, facc, frot
+    return tuple(np.frombuffer(o, dtype=np.float32) for o in out)
+
+
+def thresholds(points: Sequence[ParamSet]) -> dict[str, npt.NDArray[np.float32]]:
+    """Per-point float32 thresholds, shape ``(P,)`` each."""
+    prof = points[0].profile_data
+
+    def col(name: str) -> npt.NDArray[np.float32]:
+        return np.array([p[name] for p in points], dtype=np.float32)
+
+    vxy = col("LNDFW_VEL_XY_MAX")
+    rot = np.array([p.get("LNDFW_ROT_MAX", math.inf) for p in points], dtype=np.float32)
+    return {
+        "as": col("LNDFW_AIRSPD_MAX"),
+        "acc": col("LNDFW_XYACC_MAX"),
+        "xy": vxy,
+        "xy_inv": vxy * F32(prof.invalid_airspeed_vxy_factor),
+        "z": col("LNDFW_VEL_Z_MAX"),
+        "rot": rot * DEG_TO_RAD_F32,
+    }
+
+
+def _row_classes(
+    prep: Prepared, filt: Filters, gate: BoolArray, thr: dict[str, npt.NDArray[np.float32]]
+) -> tuple[BoolArray, BoolArray]:
+    """(uniform_true, uniform_false) rows ``(n,)`` for the whole set of points."""
+    fxy, fz, fas, facc, frot = filt
+    inv, rc = prep.as_invalid, prep.rot_check
+    lo = {k: v.min() for k, v in thr.items()}
+    hi = {k: v.max() for k, v in thr.items()}
+    lo_xy = np.where(inv, lo["xy_inv"], lo["xy"])
+    hi_xy = np.where(inv, hi["xy_inv"], hi["xy"])
+    all_true = (fas < lo["as"]) & (facc < lo["acc"]) & (fz < lo["z"]) & (fxy < lo_xy)
+    all_true &= ~rc | (frot < lo["rot"])
+    any_false = ~(fas < hi["as"]) | ~(facc < hi["acc"]) | ~(fz < hi["z"]) | ~(fxy < hi_xy)
+    any_false |= rc & ~(frot < hi["rot"])
+    return ~gate | all_true, gate & any_false
+
+
+def _raw_rows(
+    prep: Prepared, filt: Filters, rows: IntArray, thr: dict[str, npt.NDArray[np.float32]]
+) -> BoolArray:
+    """Raw landed ``(m, P)`` on the (gate-open) ``rows``, point by point (SPEC 2.2 step 6)."""
+    fxy, fz, fas, facc, frot = (f[rows][:, None] for f in filt)
+    t = {k: v[None, :] for k, v in thr.items()}
+    raw = (fas < t["as"]) & (facc < t["acc"]) & (fz < t["z"])
+    raw &= fxy < np.where(prep.as_invalid[rows][:, None], t["xy_inv"], t["xy"])
+    rc = np.flatnonzero(prep.rot_check[rows])
+    if rc.size:
+        raw[rc] &= frot[rc] < t["rot"]
+    return raw
+
+
+#: Constant stretches at least this long are compared by broadcasting, shorter ones gathered.
+_SEGMENT_MIN = 16
+
+
+def _fill_landed(
+    landed: BoolArray, last_af: IntArray, pos: IntArray, e: IntArray, ok: BoolArray
+) -> None:
+    """``landed[k] = last_af[pos[k]] < e[k]`` on rows ``ok`` (elsewhere left False).
+
+    ``pos`` is constant over long stretches (no ambiguous row in between), where the row of
+    ``last_af`` is broadcast instead of gathered.
+    """
+    key = np.where(ok, pos, -1)
+    edges = np.flatnonzero(np.diff(key)) + 1
+    starts = np.concatenate(([0], edges))
+    ends = np.concatenate((edges, [key.size]))
+    keep = key[starts] >= 0
+    starts, ends = starts[keep], ends[keep]
+    long = (ends - starts) >= _SEGMENT_MIN
+    for a, b in zip(starts[long].tolist(), ends[long].tolist(), strict=True):
+        np.less(last_af[pos[a]][None, :], e[a:b][:, None], out=landed[a:b])
+    short = [np.arange(a, b) for a, b in zip(starts[~long], ends[~long], strict=True)]
+    if short:
+        ks = np.concatenate(short)
+        landed[ks] = last_af[pos[ks]] < e[ks][:, None]
+
+
+def raw_and_landed(
+    prep: Prepared, filt: Filters, gate: BoolArray, pts: Sequence[ParamSet]
+) -> tuple[BoolArray, BoolArray]:
+    """Raw landed and the landed hysteresis output, both ``(n, P)``."""
+    n, p = gate.shape[0], len(pts)
+    thr = thresholds(pts)
+    uniform_true, uniform_false = _row_classes(prep, filt, gate, thr)
+    rows = np.flatnonzero(~uniform_true & ~uniform_false)
+    raw_amb = _raw_rows(prep, filt, rows, thr)
+    raw = np.empty((n, p), dtype=np.bool_)
+    raw[:] = uniform_true[:, None]
+    raw[rows] = raw_amb
+    idx = np.arange(n, dtype=np.int64)
+    last_uf = np.maximum.accumulate(np.where(uniform_false, idx, -1))
+    last_af = np.full((rows.size + 1, p), -1, dtype=np.int64)  # row 0: no ambiguous row yet
+    if rows.size:
+        np.maximum.accumulate(np.where(raw_amb, -1, rows[:, None]), axis=0, out=last_af[1:])
+    pos = np.searchsorted(rows, idx, side="right")  # 1 + index of the last ambiguous row <= k
+    trig_us = np.array([seconds_to_us(trigger_time_s(q)) for q in pts], dtype=np.int64)
+    groups = np.unique(trig_us)
+    landed = np.zeros((n, p), dtype=np.bool_)
+    for d in groups:
+        e = earliest_elapsed_index(prep.t_us, int(d))
+        ok = last_uf < e  # else a uniform False is too recent for every point
+        if groups.size == 1:
+            _fill_landed(landed, last_af, pos, e, ok)
+        else:
+            sel = np.flatnonzero(trig_us == d)
+            part = np.zeros((n, sel.size), dtype=np.bool_)
+            _fill_landed(part, last_af[:, sel], pos, e, ok)
+            landed[:, sel] = part
+    return raw, landed
+
+
+@dataclass(frozen=True)
+class _Runs:
+    """Landed runs of every point: run i of point ``p[i]`` is True on ``[start[i], end[i])``."""
+
+    p: IntArray
+    start: IntArray
+    end: IntArray
+    prev_fall: IntArray  # cycle of the landed True -> False before the run, -1 if none
+
+
+def landed_runs(landed: BoolArray) -> _Runs:
+    """Runs of True in each column of ``landed`` ``(n, P)``, sorted by point then time."""
+    p = landed.shape[1]
+    change = np.flatnonzero(landed[1:] != landed[:-1])
+    ck, cp = np.divmod(change, p)
+    ck = ck + 1
+    rising = landed[ck, cp]
+    first = np.flatnonzero(landed[0])
+    last = np.flatnonzero(landed[-1])
+    n = landed.shape[0]
+    sp = np.concatenate((first, cp[rising]))
+    sk = np.concatenate((np.zeros(first.size, dtype=np.int64), ck[rising]))
+    ep = np.concatenate((cp[~rising], last))
+    ek = np.concatenate((ck[~rising], np.full(last.size, n, dtype=np.int64)))
+    so, eo = np.lexsort((sk, sp)), np.lexsort((ek, ep))
+    sp, sk, ek = sp[so], sk[so], ek[eo]
+    prev = np.full(sp.size, -1, dtype=np.int64)
+    if sp.size:
+        same = np.concatenate(([False], sp[1:] == sp[:-1]))
+        prev[same] = ek[:-1][same[1:]]
+        # first run of a point that starts later: landed fell at cycle 0 (boot state True)
+        prev[~same & (sk > 0)] = 0
+    return _Runs(sp, sk, ek, prev)
+
+
+def first_disarm(
+    runs: _Runs, armed: BoolArray, t_us: IntArray, disarm_land_s: FloatArray, n_points: int
+) -> IntArray:
+    """First auto-disarm cycle per point (-1: none), COM_DISARM_PRFLT <= 0 (SPEC 3).
+
+    A landed run starting at ``s`` while armed can disarm only if the landed True -> False
+    before it (a takeoff) happened in the same armed period; it fires at the first cycle
+    ``COM_DISARM_LAND`` after ``s``, if the run and the armed period last that long. (The
+    disarm hysteresis is idle from arming to the takeoff, and is fed False at the takeoff.)
+    """
+    n = armed.shape[0]
+    out = np.full(n_points, -1, dtype=np.int64)
+    if runs.p.size == 0:
+        return out
+    arm_start = arming_start_index(armed)
+    nxt_off = np.where(~armed, np.arange(n), n)
+    arm_end = np.minimum.accumulate(nxt_off[::-1])[::-1]  # first disarmed cycle >= k
+    s = runs.start
+    cdl = disarm_land_s[runs.p]
+    on = (cdl.astype(np.float32) > 0) & armed[s] & (runs.prev_fall >= 0)
+    on &= runs.prev_fall >= arm_start[s]
+    delay = np.array([seconds_to_us(c) for c in cdl], dtype=np.int64)
+    kd = np.searchsorted(t_us, t_us[s] + delay, side="left")
+    fire = on & (kd < np.minimum(runs.end, arm_end[s]))
+    if np.any(fire):
+        fp, fk = runs.p[fire], kd[fire]
+        order = np.lexsort((fk, fp))
+        fp, fk = fp[order], fk[order]
+        head = np.concatenate(([True], fp[1:] != fp[:-1]))
+        out[fp[head]] = fk[head]
+    return out
+
+
+@dataclass(frozen=True)
+class GridChunk:
+    """Outputs ``(n, P)`` for a chunk of points and which points are exact."""
+
+    landed: BoolArray
+    raw: BoolArray
+    disarm: BoolArray
+    armed: BoolArray
+    exact: BoolArray  # (P,)
+
+
+def _apply_disarms(chunk: GridChunk, kd: IntArray, armed_in: BoolArray) -> None:
+    """Patch the cycles after each point's first disarm (no re-arm follows, checked)."""
+    fired = np.flatnonzero(kd >= 0)
+    if fired.size == 0:
+        return
+    chunk.disarm[kd[fired], fired] = True
+    k0 = int(kd[fired].min()) + 1
+    after = np.arange(k0, armed_in.shape[0])[:, None] > kd[None, :]
+    after &= (kd >= 0)[None, :]
+    chunk.landed[k0:] |= after  # disarmed from the next cycle: raw, landed True, filters frozen
+    chunk.raw[k0:] |= after
+    chunk.armed[k0:] &= ~after
+
+
+def evaluate(prep: Prepared, filt: Filters, gate: BoolArray, pts: Sequence[ParamSet]) -> GridChunk:
+    """Thresholds, hysteresis and auto-disarm for ``pts`` on filters computed with ``gate``."""
+    n, p = gate.shape[0], len(pts)
+    raw, landed = raw_and_landed(prep, filt, gate, pts)
+    exact = np.array([not F32(q["COM_DISARM_PRFLT"]) > 0 for q in pts], dtype=np.bool_)
+    cdl = np.array([q["COM_DISARM_LAND"] for q in pts], dtype=np.float64)
+    kd = first_disarm(landed_runs(landed), prep.armed_in, prep.t_us, cdl, p)
+    rearm = np.flatnonzero(prep.armed_in[1:] & ~prep.armed_in[:-1]) + 1
+    last_rearm = int(rearm[-1]) if rearm.size else -1
+    exact &= ~((kd >= 0) & (last_rearm > kd))  # frozen filters would resume: recompute
+    kd = np.where(exact, kd, -1)
+    armed = np.empty((n, p), dtype=np.bool_)
+    armed[:] = prep.armed_in[:, None]
+    chunk = GridChunk(landed, raw, np.zeros((n, p), dtype=np.bool_), armed, exact)
+    _apply_disarms(chunk, kd, prep.armed_in)
+    rows = np.flatnonzero(prep.clamp & prep.armed_in & prep.fresh)
+    if rows.size:
+        prev = np.ones((rows.size, p), dtype=np.bool_)
+        nz = rows > 0
+        prev[nz] = landed[rows[nz] - 1]
+        limit = np.where(kd >= 0, kd, n - 1)
+        opened = ~prev & (rows[:, None] <= limit[None, :])  # clamp would not hold landed
+        exact &= ~opened.any(axis=0)
+    return chunk
+
+
+#: Work on at most this many (cycle, point) cells at once.
+CHUNK_CELLS = 32_000_000
+
+
+def _check_points(points: Sequence[ParamSet]) -> tuple[ParamSet, ...]:
+    pts = tuple(points)
+    if not pts:
+        raise ValueError("run_grid needs at least one parameter point")
+    profiles = sorted({q.profile for q in pts})
+    if len(profiles) != 1:
+        raise ValueError(f"run_grid points must share one profile, got {profiles}")
+    return pts
+
+
+def _base_gate(prep: Prepared) -> BoolArray:
+    return np.asarray(prep.armed_in & prep.fresh & ~prep.clamp)
+
+
+def run_grid(inputs: DetectorInputs, points: Sequence[ParamSet]) -> GridOutput:
+    """See :func:`fwland.detector.fixedwing.run_grid`."""
+    pts = _check_points(points)
+    prep = prepare(inputs, pts[0].profile_data)
+    gate = _base_gate(prep)
+    filt = filter_pass(prep, gate)
+    n, p = inputs.n, len(pts)
+    step = max(1, CHUNK_CELLS // max(n, 1))
+    if step >= p:
+        chunks = [evaluate(prep, filt, gate, pts)]
+        out = {k: getattr(chunks[0], k) for k in ("landed", "raw", "disarm", "armed")}
+    else:
+        out = {k: np.empty((n, p), dtype=np.bool_) for k in ("landed", "raw", "disarm", "armed")}
+        chunks = []
+        for c0 in range(0, p, step):
+            chunk = evaluate(prep, filt, gate, pts[c0 : c0 + step])
+            for k, arr in out.items():
+                arr[:, c0 : c0 + step] = getattr(chunk, k)
+            chunks.append(chunk)
+    exact = np.concatenate([c.exact for c in chunks])
+    for j in np.flatnonzero(~exact):
+        ref = run_reference(inputs, pts[j])
+        out["landed"][:, j] = ref.landed
+        out["raw"][:, j] = ref.landed_raw
+        out["disarm"][:, j] = ref.disarm
+        out["armed"][:, j] = ref.armed
+    return GridOutput(pts, inputs.t_s, out["landed"], out["raw"], out["disarm"], out["armed"])
+
+
+def run_single(inputs: DetectorInputs, params: ParamSet) -> DetectorOutput:
+    """One point through the fast form, with the filter states (``fwland detect``)."""
+    prep = prepare(inputs, params.profile_data)
+    gate = _base_gate(prep)
+    filt = filter_pass(prep, gate)
+    chunk = evaluate(prep, filt, gate, (params,))
+    if not chunk.exact[0]:
+        return run_reference(inputs, params)
+    disarm = chunk.disarm[:, 0]
+    if disarm.any():  # frozen after the disarm: the filters hold their values
+        kd = int(np.argmax(disarm))
+        filt = tuple(np.concatenate((f[: kd + 1], np.repeat(f[kd], f.size - kd - 1))) for f in filt)
+    f64 = {c: f.astype(np.float64) for c, f in zip(FILTER_COLUMNS, filt, strict=True)}
+    return DetectorOutput(
+        t_s=inputs.t_s,
+        landed=chunk.landed[:, 0].copy(),
+        landed_raw=chunk.raw[:, 0].copy(),
+        disarm=disarm.copy(),
+        armed=chunk.armed[:, 0].copy(),
+        params=params,
+        **f64,
+    )
