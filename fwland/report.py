@@ -257,16 +257,16 @@ def _edges(c: Any) -> Any:
 def summary_lines(summaries: Sequence[Mapping[str, Any]]) -> list[str]:
     """The short end-of-sweep table: per airframe and path, recommended vs PX4 default."""
     head = (
-        f"{'airframe':<14}{'path':<8}{'setting':<10}{'values':<34}{'p95 land s':>11}"
+        f"{'airframe':<14}{'path':<8}{'setting':<13}{'values':<36}{'p95 land s':>11}"
         f"{'false land':>11}{'false disarm':>13}{'premature':>10}"
     )
     lines = [head, "-" * len(head)]
     for s in summaries:
-        for label in ("recommended", "px4_default"):
-            r = s[label]
+        for key, label in (("recommended", "recommended"), ("px4_default", "PX4 default")):
+            r = s[key]
             vals = " ".join(f"{k}={fmt_value(v)}" for k, v in r["values"].items())
             lines.append(
-                f"{s['airframe']:<14}{s['airspeed_path']:<8}{label[:9]:<10}{vals:<34}"
+                f"{s['airframe']:<14}{s['airspeed_path']:<8}{label:<13}{vals:<36}"
                 f"{_short(r['landing_delay_p95_s']):>11}{_rate(r['false_landed_rate']):>11}"
                 f"{_rate(r['false_disarm_rate']):>13}{_rate(r['premature_takeoff_rate']):>10}"
             )
