@@ -12,15 +12,28 @@ JSBSim interface shared by all three models (property names C writes/reads):
 - ``fcs/rudder-cmd-norm`` -1..1 (aerosonde only; +1 = positive delta_r, nose left, C_n_dr < 0).
   Flying wings mix elevator/aileron commands into elevons inside the model
   (d_left = de + da, d_right = de - da, clipped to +-30 deg, rate limited).
-- ``fcs/left-brake-cmd-norm``, ``fcs/right-brake-cmd-norm`` 0..1 (aerosonde main wheels).
+- ``fcs/left-brake-cmd-norm``, ``fcs/right-brake-cmd-norm`` 0..1 (aerosonde main wheels),
+  ``fcs/steer-cmd-norm`` (aerosonde nose wheel, +-20 deg).
+- At throttle 0 the brushless model brakes the propeller to a stop (no windmilling drag).
 - ``external_reactions/hold/magnitude`` (lbf) with direction ``external_reactions/hold/x|y|z``
   in the LOCAL (NED) frame, applied at the CG; default direction (0, 0, -1) = up.
 - ``external_reactions/throw/magnitude`` (lbf), direction ``external_reactions/throw/x|y|z`` in
-  the BODY frame at the CG; default direction (1, 0, 0) = along the nose.
-- Contacts: ``gear/unit[i]/WOW`` and the per-contact force for ``i`` in the order of
-  :attr:`Airframe.contact_names`; ``gear/wow`` ignores STRUCTURE contacts (SPEC 12.5).
-- Friction per run: ``ground/static-friction-factor`` scales the static AND the sliding
-  coefficient of every contact (see each model's header and :attr:`Airframe.sliding_mu_model`).
+  the BODY frame at the CG; default direction (1, 0, 0) = along the nose. Release: zero both.
+- ``external_reactions/hold-moment/magnitude-lbsft`` (lbf ft) about the BODY axis
+  ``external_reactions/hold-moment/l|m|n`` (default 1, 0, 0): optional torque of the hand.
+- Contacts, ``i`` in the order of :attr:`Airframe.contact_names`: JSBSim 1.3.3 puts BOGEY
+  wheels under ``gear/unit[i]/`` and STRUCTURE points under ``contact/unit[i]/`` (same global
+  index ``i``); use :func:`contact_property`. Per contact: ``WOW``, ``AGL-ft``,
+  ``compression-ft``; the model computes the normal load ``fwland/load-<name>-n`` (N).
+  ``gear/wow`` ignores STRUCTURE contacts (SPEC 12.5).
+- Friction per run: write ``<prefix>/static_friction_coeff`` and
+  ``<prefix>/dynamic_friction_coeff`` of every contact after ``run_ic()`` (run_ic does not reset
+  them; verified by the slide tests). STRUCTURE contacts slide with the dynamic coefficient.
+  Wheel braking force coefficient = rolling + brake * (static - rolling): for a braked rollout
+  write the drawn braking mu into ``static_friction_coeff`` (``rolling_friction_coeff`` for the
+  free-rolling resistance). ``ground/static-friction-factor`` scales all contacts at once.
+- JSBSim step: :attr:`Airframe.physics_dt_s` (1/400 s; the foam contacts chatter at 1/50 s,
+  results at 1/400 s are within ~5 % of 1/1000 s). Load with an absolute aircraft path.
 """
 
 from __future__ import annotations
@@ -45,7 +58,8 @@ RUNWAY_SCENARIOS: tuple[str, ...] = ("approach", "loiter", "ground_wind")
 class Airframe:
     """Facts about one airframe (SI). ``contact_names`` are in JSBSim ``gear/unit[i]`` order.
 
-    ``stall_speed_m_s`` is SPEC 12's stated stall speed at ``mass_kg`` (sea level);
+    ``stall_speed_m_s`` is SPEC 12's stated stall speed at ``mass_kg`` (sea level),
+    ``model_stall_speed_m_s`` the one measured on the JSBSim model (within 15 % of it);
     ``approach_speed_m_s`` and ``glide_slope_deg`` are the nominal approach;
     ``max_touchdown_pitch_deg`` is the pitch above which the tail contact strikes first;
     ``sliding_mu_model`` is the sliding coefficient written in the XML (the per-run factor is
@@ -72,6 +86,10 @@ class Airframe:
     min_touchdown_pitch_deg: float
     hand_launch_speed_m_s: float  # nominal release airspeed (nan for runway airframes)
     static_thrust_n: float  # measured at full throttle, zero airspeed, sea level
+    model_stall_speed_m_s: float  # measured on the model (idle slow-down, C_L max), sea level
+    cruise_throttle: float  # measured level-flight trim at cruise_speed_m_s
+    cruise_alpha_deg: float
+    cruise_elevator_cmd: float  # fcs/elevator-cmd-norm at cruise trim (+ = nose down)
     max_throttle: float
     max_deflection_deg: float  # elevon (or elevator/aileron/rudder) travel
     contact_names: tuple[str, ...]
@@ -132,10 +150,14 @@ AIRFRAMES: dict[str, Airframe] = {
         approach_speed_m_s=12.0,
         glide_slope_deg=5.0,
         flare_height_m=1.5,
-        max_touchdown_pitch_deg=12.0,
-        min_touchdown_pitch_deg=-4.0,
+        max_touchdown_pitch_deg=9.0,
+        min_touchdown_pitch_deg=-1.0,
         hand_launch_speed_m_s=12.0,
         static_thrust_n=22.0,
+        model_stall_speed_m_s=9.26,
+        cruise_throttle=0.73,
+        cruise_alpha_deg=1.79,
+        cruise_elevator_cmd=0.07,
         max_throttle=1.0,
         max_deflection_deg=30.0,
         contact_names=_FLYING_WING_CONTACTS,
@@ -158,13 +180,17 @@ AIRFRAMES: dict[str, Airframe] = {
         landing="belly",
         scenarios=HAND_SCENARIOS,
         controls="elevons",
-        approach_speed_m_s=13.0,
+        approach_speed_m_s=14.0,
         glide_slope_deg=5.0,
         flare_height_m=1.2,
-        max_touchdown_pitch_deg=12.0,
-        min_touchdown_pitch_deg=-4.0,
-        hand_launch_speed_m_s=13.0,
-        static_thrust_n=8.0,
+        max_touchdown_pitch_deg=10.0,
+        min_touchdown_pitch_deg=-1.0,
+        hand_launch_speed_m_s=14.0,
+        static_thrust_n=8.45,
+        model_stall_speed_m_s=11.43,
+        cruise_throttle=0.66,
+        cruise_alpha_deg=6.03,
+        cruise_elevator_cmd=-0.24,
         max_throttle=1.0,
         max_deflection_deg=30.0,
         contact_names=_FLYING_WING_CONTACTS,
@@ -190,10 +216,14 @@ AIRFRAMES: dict[str, Airframe] = {
         approach_speed_m_s=21.0,
         glide_slope_deg=4.0,
         flare_height_m=2.0,
-        max_touchdown_pitch_deg=10.0,
-        min_touchdown_pitch_deg=-1.0,
+        max_touchdown_pitch_deg=11.0,
+        min_touchdown_pitch_deg=0.0,
         hand_launch_speed_m_s=float("nan"),
-        static_thrust_n=85.0,
+        static_thrust_n=81.9,
+        model_stall_speed_m_s=16.06,
+        cruise_throttle=0.78,
+        cruise_alpha_deg=3.07,
+        cruise_elevator_cmd=-0.26,
         max_throttle=1.0,
         max_deflection_deg=30.0,
         contact_names=_AEROSONDE_CONTACTS,
@@ -237,6 +267,12 @@ def aircraft_dir() -> Path:
         f"no aircraft models found in {pkg.parent / 'aircraft'} or {pkg / 'aircraft'}; "
         f"reinstall fwland or set {AIRCRAFT_DIR_ENV}"
     )
+
+
+def contact_property(af: Airframe, index: int, leaf: str) -> str:
+    """JSBSim property of contact ``index``: ``gear/unit[i]/`` for wheels, else ``contact/...``."""
+    prefix = "gear" if af.contact_names[index] in af.wheel_names else "contact"
+    return f"{prefix}/unit[{index}]/{leaf}"
 
 
 def model_path(name: str) -> Path:

@@ -32,8 +32,10 @@
     trailing-edge centre under the pusher (0.40, 0, -0.01), wingtips (0.25, -+1.05, 0.05).
     At rest it sits about level on nose + belly points; in a belly touchdown the tail strikes
     first above about +9 deg pitch, the nose below about -1 deg.
-  - Contacts are STRUCTURE with explicit spring 5000 N/m and damping 150 N s/m each (foam on grass;
-    about 2-3 mm static compression, a 1.5 m/s sink touchdown compresses about 3 cm).
+  - Contacts are STRUCTURE with explicit spring 1500 N/m and damping 40 N s/m each (foam belly on
+    grass, damping ratio about 0.5; about 7 mm static compression). A 1.5 m/s sink touchdown
+    then peaks at about 4-6 g at the CG, close to v^2/(2 d) for the ~4 cm a foam belly and turf
+    give; stiffer values gave 10-12 g spikes.
     Friction as written: static 0.5, sliding 0.35 (SPEC 12.4 foam on short dry grass).
 
   PER-RUN FRICTION (what the simulator writes, verified on jsbsim 1.3.3)
@@ -97,43 +99,43 @@
       <location unit="M"> <x>-0.3</x> <y>0</y> <z>-0.065</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 5000 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+      <spring_coeff unit="N/M"> 1500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 40 </damping_coeff>
     </contact>
     <contact type="STRUCTURE" name="left_belly">
       <location unit="M"> <x>0.05</x> <y>-0.12</y> <z>-0.07</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 5000 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+      <spring_coeff unit="N/M"> 1500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 40 </damping_coeff>
     </contact>
     <contact type="STRUCTURE" name="right_belly">
       <location unit="M"> <x>0.05</x> <y>0.12</y> <z>-0.07</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 5000 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+      <spring_coeff unit="N/M"> 1500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 40 </damping_coeff>
     </contact>
     <contact type="STRUCTURE" name="tail">
       <location unit="M"> <x>0.4</x> <y>0</y> <z>-0.01</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 5000 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+      <spring_coeff unit="N/M"> 1500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 40 </damping_coeff>
     </contact>
     <contact type="STRUCTURE" name="left_wingtip">
       <location unit="M"> <x>0.25</x> <y>-1.05</y> <z>0.05</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 5000 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+      <spring_coeff unit="N/M"> 1500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 40 </damping_coeff>
     </contact>
     <contact type="STRUCTURE" name="right_wingtip">
       <location unit="M"> <x>0.25</x> <y>1.05</y> <z>0.05</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 5000 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+      <spring_coeff unit="N/M"> 1500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 40 </damping_coeff>
     </contact>
   </ground_reactions>
 
@@ -227,31 +229,31 @@
 
   <system name="fwland contact loads">
     <!-- Normal load of each contact in N: max(0, k * compression + b * compression speed) while
-         WOW, the same law FGLGear uses for a linear spring/damper (k 5000 N/m, b 150 N s/m). -->
+         WOW, the same law FGLGear uses for a linear spring/damper (k 1500 N/m, b 40 N s/m). -->
     <channel name="loads">
       <fcs_function name="load nose"><function><product><property>contact/unit[0]/WOW</property><max><value>0</value><sum>
-        <product><value>1524.0</value><property>contact/unit[0]/compression-ft</property></product>
-        <product><value>45.72</value><property>contact/unit[0]/compression-velocity-fps</property></product>
+        <product><value>457.2</value><property>contact/unit[0]/compression-ft</property></product>
+        <product><value>12.192</value><property>contact/unit[0]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-nose-n</output></fcs_function>
       <fcs_function name="load left_belly"><function><product><property>contact/unit[1]/WOW</property><max><value>0</value><sum>
-        <product><value>1524.0</value><property>contact/unit[1]/compression-ft</property></product>
-        <product><value>45.72</value><property>contact/unit[1]/compression-velocity-fps</property></product>
+        <product><value>457.2</value><property>contact/unit[1]/compression-ft</property></product>
+        <product><value>12.192</value><property>contact/unit[1]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-left_belly-n</output></fcs_function>
       <fcs_function name="load right_belly"><function><product><property>contact/unit[2]/WOW</property><max><value>0</value><sum>
-        <product><value>1524.0</value><property>contact/unit[2]/compression-ft</property></product>
-        <product><value>45.72</value><property>contact/unit[2]/compression-velocity-fps</property></product>
+        <product><value>457.2</value><property>contact/unit[2]/compression-ft</property></product>
+        <product><value>12.192</value><property>contact/unit[2]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-right_belly-n</output></fcs_function>
       <fcs_function name="load tail"><function><product><property>contact/unit[3]/WOW</property><max><value>0</value><sum>
-        <product><value>1524.0</value><property>contact/unit[3]/compression-ft</property></product>
-        <product><value>45.72</value><property>contact/unit[3]/compression-velocity-fps</property></product>
+        <product><value>457.2</value><property>contact/unit[3]/compression-ft</property></product>
+        <product><value>12.192</value><property>contact/unit[3]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-tail-n</output></fcs_function>
       <fcs_function name="load left_wingtip"><function><product><property>contact/unit[4]/WOW</property><max><value>0</value><sum>
-        <product><value>1524.0</value><property>contact/unit[4]/compression-ft</property></product>
-        <product><value>45.72</value><property>contact/unit[4]/compression-velocity-fps</property></product>
+        <product><value>457.2</value><property>contact/unit[4]/compression-ft</property></product>
+        <product><value>12.192</value><property>contact/unit[4]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-left_wingtip-n</output></fcs_function>
       <fcs_function name="load right_wingtip"><function><product><property>contact/unit[5]/WOW</property><max><value>0</value><sum>
-        <product><value>1524.0</value><property>contact/unit[5]/compression-ft</property></product>
-        <product><value>45.72</value><property>contact/unit[5]/compression-velocity-fps</property></product>
+        <product><value>457.2</value><property>contact/unit[5]/compression-ft</property></product>
+        <product><value>12.192</value><property>contact/unit[5]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-right_wingtip-n</output></fcs_function>
     </channel>
   </system>

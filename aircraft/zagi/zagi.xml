@@ -19,9 +19,14 @@
   - Drag: Beard's polar C_D = C_Dp + (C_L0 + C_La a)^2 / (pi e AR), C_Dp 0.0254, e 0.9,
     AR = b^2/S = 7.81, instead of the linear C_D0 + C_Da a (0.01631, 0.2108), which turns negative
     below a = -4.4 deg. Elevon drag: the published C_Dde = 0.3045 is used as the coefficient of
-    de^2 (per rad^2), not of |de|: the published C_m0 = -0.02338 needs about -14 deg of elevon at
-    15 m/s, and 0.3045 |de| would then triple the cruise drag (trim throttle > 0.9).
+    de^2 (per rad^2), not of |de|: 0.3045 |de| at the published trim (-16 deg of elevon at 15 m/s)
+    would triple the cruise drag (trim throttle > 0.9).
     C_Dq, C_Db not published: 0.
+  - Pitch: C_m0 = +0.02 instead of the published -0.02338. With the published value the elevons
+    need -16 deg at 15 m/s cruise and -20 deg at a 13 m/s approach, which leaves only about 10 deg
+    for roll in the +-30 deg elevon mix (and a flare would saturate them); a reflexed flying
+    wing trims near neutral elevon. With +0.02: about -6 deg at cruise, -18 deg at C_L max.
+    C_ma, C_mq, C_mde as published.
   - Side force: only C_Yb -0.07359 is published (C_Yp, C_Yr, C_Yda = 0).
   - Yaw: C_nb = -0.00040 is published (slightly unstable); fwland adds +0.010 for the two
     winglets the real Zagi carries (assumed), giving C_nb = +0.0096 (weakly stable, no yaw drift).
@@ -39,7 +44,9 @@
     centre (0.25, 0, -0.005), swept wingtips (0.30, -+0.71, 0.0). At rest it sits about level
     (-1 deg) on nose + belly points; in a belly touchdown the tail strikes first above about
     +10 deg pitch, the nose below about -1 deg.
-  - Contacts are STRUCTURE with explicit spring 2500 N/m and damping 60 N s/m each (foam).
+  - Contacts are STRUCTURE with explicit spring 700 N/m and damping 20 N s/m each (EPP foam on
+    grass, damping ratio about 0.5, about 7 mm static compression; touchdown peaks 5-7 g at
+    1.5 m/s sink).
     Friction as written: static 0.5, sliding 0.35 (SPEC 12.4 foam on short dry grass).
 
   PER-RUN FRICTION (what the simulator writes, verified on jsbsim 1.3.3)
@@ -102,43 +109,43 @@
       <location unit="M"> <x>-0.22</x> <y>0</y> <z>-0.04</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 2500 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+      <spring_coeff unit="N/M"> 700 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 20 </damping_coeff>
     </contact>
     <contact type="STRUCTURE" name="left_belly">
       <location unit="M"> <x>0.04</x> <y>-0.08</y> <z>-0.045</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 2500 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+      <spring_coeff unit="N/M"> 700 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 20 </damping_coeff>
     </contact>
     <contact type="STRUCTURE" name="right_belly">
       <location unit="M"> <x>0.04</x> <y>0.08</y> <z>-0.045</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 2500 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+      <spring_coeff unit="N/M"> 700 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 20 </damping_coeff>
     </contact>
     <contact type="STRUCTURE" name="tail">
       <location unit="M"> <x>0.25</x> <y>0</y> <z>-0.005</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 2500 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+      <spring_coeff unit="N/M"> 700 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 20 </damping_coeff>
     </contact>
     <contact type="STRUCTURE" name="left_wingtip">
       <location unit="M"> <x>0.3</x> <y>-0.71</y> <z>0.0</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 2500 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+      <spring_coeff unit="N/M"> 700 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 20 </damping_coeff>
     </contact>
     <contact type="STRUCTURE" name="right_wingtip">
       <location unit="M"> <x>0.3</x> <y>0.71</y> <z>0.0</z> </location>
       <static_friction> 0.5 </static_friction>
       <dynamic_friction> 0.35 </dynamic_friction>
-      <spring_coeff unit="N/M"> 2500 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+      <spring_coeff unit="N/M"> 700 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 20 </damping_coeff>
     </contact>
   </ground_reactions>
 
@@ -232,31 +239,31 @@
 
   <system name="fwland contact loads">
     <!-- Normal load of each contact in N: max(0, k * compression + b * compression speed) while
-         WOW, the same law FGLGear uses for a linear spring/damper (k 2500 N/m, b 60 N s/m). -->
+         WOW, the same law FGLGear uses for a linear spring/damper (k 700 N/m, b 20 N s/m). -->
     <channel name="loads">
       <fcs_function name="load nose"><function><product><property>contact/unit[0]/WOW</property><max><value>0</value><sum>
-        <product><value>762.0</value><property>contact/unit[0]/compression-ft</property></product>
-        <product><value>18.288</value><property>contact/unit[0]/compression-velocity-fps</property></product>
+        <product><value>213.36</value><property>contact/unit[0]/compression-ft</property></product>
+        <product><value>6.096</value><property>contact/unit[0]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-nose-n</output></fcs_function>
       <fcs_function name="load left_belly"><function><product><property>contact/unit[1]/WOW</property><max><value>0</value><sum>
-        <product><value>762.0</value><property>contact/unit[1]/compression-ft</property></product>
-        <product><value>18.288</value><property>contact/unit[1]/compression-velocity-fps</property></product>
+        <product><value>213.36</value><property>contact/unit[1]/compression-ft</property></product>
+        <product><value>6.096</value><property>contact/unit[1]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-left_belly-n</output></fcs_function>
       <fcs_function name="load right_belly"><function><product><property>contact/unit[2]/WOW</property><max><value>0</value><sum>
-        <product><value>762.0</value><property>contact/unit[2]/compression-ft</property></product>
-        <product><value>18.288</value><property>contact/unit[2]/compression-velocity-fps</property></product>
+        <product><value>213.36</value><property>contact/unit[2]/compression-ft</property></product>
+        <product><value>6.096</value><property>contact/unit[2]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-right_belly-n</output></fcs_function>
       <fcs_function name="load tail"><function><product><property>contact/unit[3]/WOW</property><max><value>0</value><sum>
-        <product><value>762.0</value><property>contact/unit[3]/compression-ft</property></product>
-        <product><value>18.288</value><property>contact/unit[3]/compression-velocity-fps</property></product>
+        <product><value>213.36</value><property>contact/unit[3]/compression-ft</property></product>
+        <product><value>6.096</value><property>contact/unit[3]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-tail-n</output></fcs_function>
       <fcs_function name="load left_wingtip"><function><product><property>contact/unit[4]/WOW</property><max><value>0</value><sum>
-        <product><value>762.0</value><property>contact/unit[4]/compression-ft</property></product>
-        <product><value>18.288</value><property>contact/unit[4]/compression-velocity-fps</property></product>
+        <product><value>213.36</value><property>contact/unit[4]/compression-ft</property></product>
+        <product><value>6.096</value><property>contact/unit[4]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-left_wingtip-n</output></fcs_function>
       <fcs_function name="load right_wingtip"><function><product><property>contact/unit[5]/WOW</property><max><value>0</value><sum>
-        <product><value>762.0</value><property>contact/unit[5]/compression-ft</property></product>
-        <product><value>18.288</value><property>contact/unit[5]/compression-velocity-fps</property></product>
+        <product><value>213.36</value><property>contact/unit[5]/compression-ft</property></product>
+        <product><value>6.096</value><property>contact/unit[5]/compression-velocity-fps</property></product>
       </sum></max></product></function><output>fwland/load-right_wingtip-n</output></fcs_function>
     </channel>
   </system>
@@ -375,7 +382,7 @@
         <product>
           <property>aero/qbar-psf</property><property>metrics/Sw-sqft</property><property>metrics/cbarw-ft</property>
           <sum>
-            <value>-0.02338</value>
+            <value>0.02</value> <!-- published C_m0 = -0.02338, see header -->
             <product><value>-0.5675</value><property>aero/alpha-rad</property></product>
             <product><value>-1.3990</value><property>aero/ci2vel</property><property>velocities/q-aero-rad_sec</property></product>
             <product><value>-0.3254</value><property>fcs/elevator-pos-rad</property></product>
