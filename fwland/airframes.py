@@ -261,7 +261,7 @@ def aircraft_dir() -> Path:
         return path
     pkg = Path(__file__).resolve().parent
     for candidate in (pkg.parent / "aircraft", pkg / "aircraft"):
-        if candidate.is_dir():
+        if (candidate / "skywalker_x8" / "skywalker_x8.xml").is_file():
             return candidate
     raise FwlandError(
         f"no aircraft models found in {pkg.parent / 'aircraft'} or {pkg / 'aircraft'}; "
