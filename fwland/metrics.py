@@ -81,12 +81,34 @@ class Truth:
 
     @property
     def t_landing_ref_s(self) -> float:
-        """Touchdown, or rest for a run that starts on the ground (nan if neither)."""
+        """Touchdown; for a run that starts on the ground, rest (or the first sample if the
+        vehicle never settles, e.g. rocked by gusts); nan if neither."""
         if math.isfinite(self.t_touchdown_s):
             return self.t_touchdown_s
-        if math.isfinite(self.t_rest_s) and self.on_ground.size and bool(self.on_ground[0]):
-            return self.t_rest_s
+        if self.on_ground.size and bool(self.on_ground[0]):
+            return self.t_rest_s if math.isfinite(self.t_rest_s) else float(self.t_s[0])
         return math.nan
+
+    def flags(self) -> dict[str, Any]:
+        """Run-level subsets (:data:`RUN_FLAGS`); failed launches belong to none of them."""
+        ok = not self.failed_launch
+        return {
+            "has_touchdown": ok and math.isfinite(self.t_touchdown_s),
+            "has_rest": ok and math.isfinite(self.t_rest_s) and math.isfinite(self.t_landing_ref_s),
+            "has_landing": ok and math.isfinite(self.t_landing_ref_s),
+            "has_launch": ok and math.isfinite(self.t_release_s),
+            "failed_launch": self.failed_launch,
+        }
+
+
+#: Run-level flags of :class:`RunMetrics`, in report column order.
+RUN_FLAGS: tuple[str, ...] = (
+    "has_touchdown",
+    "has_rest",
+    "has_landing",
+    "has_launch",
+    "failed_launch",
+)
 
 
 def truth_at(trace: Trace, t_s: npt.ArrayLike) -> Truth:
@@ -135,6 +157,8 @@ class RunMetrics:
     missed_takeoff: BoolArray
     premature_takeoff: BoolArray
     disarm_in_hand: BoolArray
+    has_touchdown: bool = False
+    has_rest: bool = False
     has_landing: bool = False
     has_launch: bool = False
     failed_launch: bool = False
@@ -147,9 +171,7 @@ class RunMetrics:
 
 #: Per-point metric names in report column order (fields of RunMetrics that are arrays).
 POINT_METRICS: tuple[str, ...] = tuple(
-    f.name
-    for f in fields(RunMetrics)
-    if f.name not in ("has_landing", "has_launch", "failed_launch", "extra")
+    f.name for f in fields(RunMetrics) if f.name not in (*RUN_FLAGS, "extra")
 )
 #: Per-point flags (bool arrays) and counts (int arrays) among POINT_METRICS; the rest float.
 BOOL_METRICS: frozenset[str] = frozenset(
@@ -236,6 +258,7 @@ def _landing(
     t_det = np.where(found, t[np.minimum(idx, t.size - 1)], np.inf)
     horizon = truth.t_rest_s if math.isfinite(truth.t_rest_s) else t_ref
     missed = ~found | (t_det > horizon + settings.missed_landing_horizon_s)
+    missed |= _flying_parked_at_end(landed, truth)
     didx, dfound = _first_at_or_after(disarm, i_ref)
     return {
         "landing_delay_s": _time_of(t, idx, found, truth.t_touchdown_s),
@@ -244,6 +267,13 @@ def _landing(
         "disarm_delay_s": _time_of(t, didx, dfound, truth.t_touchdown_s),
         "i_detect": np.where(found, idx, t.size),
     }
+
+
+def _flying_parked_at_end(landed: BoolArray, truth: Truth) -> BoolArray:
+    """Parked on the ground at the end of the run but not landed (the motor stays armed)."""
+    last = np.asarray(landed)[-1] if np.ndim(landed) == 2 else np.asarray(landed)
+    parked = bool(truth.on_ground[-1]) and not bool(truth.held[-1])
+    return parked & ~last
 
 
 def _false_flying(
@@ -326,9 +356,7 @@ def run_metrics_reference(
         false_disarm=false_disarm,
         false_flying_count=ff_count,
         false_flying_s=ff_s,
-        has_landing=math.isfinite(truth.t_landing_ref_s) and not truth.failed_launch,
-        has_launch=math.isfinite(truth.t_release_s) and not truth.failed_launch,
-        failed_launch=truth.failed_launch,
+        **truth.flags(),
         **land,
         **_launch(landed, disarm, truth, settings),
     )
@@ -420,12 +448,10 @@ def run_metrics(
         "false_landed_longest_s": fl_longest,
         "false_disarm": false_disarm,
     }
-    out.update(_landing_fast(truth, iv, d_row, d_col, dt, p, settings))
+    out.update(_landing_fast(truth, iv, landed[-1], d_row, d_col, dt, p, settings))
     out.update(_launch_fast(truth, iv, d_row, d_col, p, settings))
     return RunMetrics(
-        has_landing=math.isfinite(truth.t_landing_ref_s) and not truth.failed_launch,
-        has_launch=math.isfinite(truth.t_release_s) and not truth.failed_launch,
-        failed_launch=truth.failed_launch,
+        **truth.flags(),
         **out,
     )
 
@@ -433,6 +459,7 @@ def run_metrics(
 def _landing_fast(
     truth: Truth,
     iv: _Intervals,
+    landed_last: BoolArray,
     d_row: IntArray,
     d_col: IntArray,
     dt: FloatArray,
@@ -471,7 +498,9 @@ def _landing_fast(
     return {
         "landing_delay_s": np.where(found, t_det - truth.t_touchdown_s, np.nan),
         "landing_delay_rest_s": np.where(found, t_det - truth.t_rest_s, np.nan),
-        "missed_landing": ~found | (t_det > horizon + settings.missed_landing_horizon_s),
+        "missed_landing": ~found
+        | (t_det > horizon + settings.missed_landing_horizon_s)
+        | _flying_parked_at_end(landed_last, truth),
         "disarm_delay_s": np.where(
             d_found, t[np.minimum(d_first, n - 1)] - truth.t_touchdown_s, np.nan
         ),
@@ -541,9 +570,9 @@ def order_statistic(values: npt.ArrayLike, q: float) -> FloatArray:
 
 #: (delay metric, run subset) in aggregate column order; nan (never detected) counts as +inf.
 DELAY_STATS: tuple[tuple[str, str], ...] = (
-    ("landing_delay_s", "landing"),
-    ("landing_delay_rest_s", "landing"),
-    ("disarm_delay_s", "landing"),
+    ("landing_delay_s", "touchdown"),
+    ("landing_delay_rest_s", "rest"),
+    ("disarm_delay_s", "touchdown"),
     ("takeoff_delay_s", "launch"),
 )
 #: (rate name, per-run flag source, run subset) in aggregate column order.
@@ -556,13 +585,15 @@ RATE_STATS: tuple[tuple[str, str, str], ...] = (
     ("premature_takeoff", "premature_takeoff", "launch"),
     ("disarm_in_hand", "disarm_in_hand", "launch"),
 )
+#: Run subsets the statistics are taken over (RunMetrics flags; "valid": not a failed launch).
+SUBSETS: tuple[str, ...] = ("touchdown", "rest", "landing", "launch", "valid")
 #: Maxima reported over the valid runs.
 MAX_STATS: tuple[str, ...] = ("false_landed_longest_s", "false_landed_total_s", "false_flying_s")
 
 
 def aggregate_columns() -> tuple[str, ...]:
     """Aggregate column names in report order (all are ``(P,)`` arrays in :meth:`table`)."""
-    cols = ["runs_n", "landing_runs_n", "launch_runs_n", "failed_launch_n"]
+    cols = ["runs_n", "touchdown_runs_n", "landing_runs_n", "launch_runs_n", "failed_launch_n"]
     cols += ["failed_launch_rate", "failed_launch_rate_lo", "failed_launch_rate_hi"]
     for name, _src, _sub in RATE_STATS:
         cols += [f"{name}_n", f"{name}_rate", f"{name}_rate_lo", f"{name}_rate_hi"]
@@ -585,7 +616,7 @@ class Aggregator:
         self.n_points = n_points
         self.runs_n = 0
         self.failed_launch_n = 0
-        self.subset_n = {"landing": 0, "launch": 0, "valid": 0}
+        self.subset_n = dict.fromkeys(SUBSETS, 0)
         self._hits = {name: np.zeros(n_points) for name, _src, _sub in RATE_STATS}
         self._max = {name: np.full(n_points, -np.inf) for name in MAX_STATS}
         self._delays: dict[str, list[FloatArray]] = {name: [] for name, _sub in DELAY_STATS}
@@ -596,7 +627,13 @@ class Aggregator:
             raise ValueError(f"run has {m.n_points} points, aggregator {self.n_points}")
         self.runs_n += 1
         self.failed_launch_n += int(m.failed_launch)
-        member = {"landing": m.has_landing, "launch": m.has_launch, "valid": not m.failed_launch}
+        member = {
+            "touchdown": m.has_touchdown,
+            "rest": m.has_rest,
+            "landing": m.has_landing,
+            "launch": m.has_launch,
+            "valid": not m.failed_launch,
+        }
         for sub, inside in member.items():
             self.subset_n[sub] += int(inside)
         for name, src, sub in RATE_STATS:
@@ -634,6 +671,7 @@ class Aggregator:
             return np.full(p, float(v))
 
         out: dict[str, FloatArray] = {"runs_n": full(self.runs_n)}
+        out["touchdown_runs_n"] = full(self.subset_n["touchdown"])
         out["landing_runs_n"] = full(self.subset_n["landing"])
         out["launch_runs_n"] = full(self.subset_n["launch"])
         out["failed_launch_n"] = full(self.failed_launch_n)

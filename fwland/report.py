@@ -36,6 +36,7 @@ from fwland.metrics import (
     BOOL_METRICS,
     COUNT_METRICS,
     POINT_METRICS,
+    RUN_FLAGS,
     Aggregator,
     Recommendation,
     aggregate_columns,
@@ -49,7 +50,7 @@ VALUE_FORMAT = "{:.6g}"
 AGG_KEY_COLUMNS = ("airframe", "airspeed_path", "scenario", "point", "point_index")
 #: Leading columns of ``<airframe>_runs.csv``.
 RUN_KEY_COLUMNS = ("airframe", "scenario", "draw_index", "airspeed_path", "point", "point_index")
-RUN_STATUS_COLUMNS = ("status", "failure_reason", "failed_launch", "has_landing", "has_launch")
+RUN_STATUS_COLUMNS = ("status", "failure_reason", *RUN_FLAGS)
 #: Per-run metrics written as integers (counts and flags).
 INTEGER_METRICS = BOOL_METRICS | COUNT_METRICS
 #: Heat maps: (aggregate column, title, colour-bar label).
@@ -350,9 +351,7 @@ def _write_runs(
                 "draw_index": str(int(draw_index)),
                 "status": rec["status"],
                 "failure_reason": str(rec["failure_reason"]),
-                "failed_launch": fmt_value(bool(rec.get("failed_launch", False))),
-                "has_landing": fmt_value(bool(rec.get("has_landing", False))),
-                "has_launch": fmt_value(bool(rec.get("has_launch", False))),
+                **{f: fmt_value(bool(rec.get("flags", {}).get(f, False))) for f in RUN_FLAGS},
             }
             draw = rec.get("draw", {})
             fixed.update({f"draw_{k}": fmt_value(draw.get(k)) for k in draw_keys})

@@ -38,6 +38,7 @@ from fwland.metrics import (
     BOOL_METRICS,
     COUNT_METRICS,
     POINT_METRICS,
+    RUN_FLAGS,
     RunMetrics,
     run_metrics,
     truth_at,
@@ -364,12 +365,8 @@ def record_metrics(rec: Mapping[str, Any], path: str) -> RunMetrics:
             kw[name] = a.astype(np.int64)
         else:
             kw[name] = a
-    return RunMetrics(
-        **kw,
-        has_landing=bool(rec["has_landing"]),
-        has_launch=bool(rec["has_launch"]),
-        failed_launch=bool(rec["failed_launch"]),
-    )
+    kw.update({f: bool(rec["flags"][f]) for f in RUN_FLAGS})
+    return RunMetrics(**kw)
 
 
 @functools.lru_cache(maxsize=4)
@@ -431,7 +428,7 @@ def run_sim_point(task: SimTask) -> dict[str, Any]:
         task.profile, task.base_values, task.grid_names, task.point_values
     )
     trace = simulate(draw_scenario(task.airframe, task.scenario, task.seed, task.draw_index))
-    out: dict[str, Any] = {"failed_launch": bool(trace.failed_launch), "metrics": {}}
+    out: dict[str, Any] = {"flags": {}, "metrics": {}}
     for path in task.airspeed_paths:
         m = evaluate_trace(
             trace,
@@ -442,7 +439,7 @@ def run_sim_point(task: SimTask) -> dict[str, Any]:
             seed=task.seed,
             base=base,
         )
-        out["has_landing"], out["has_launch"] = m.has_landing, m.has_launch
+        out["flags"] = {f: bool(getattr(m, f)) for f in RUN_FLAGS}
         out["metrics"][path] = metrics_record(m)
     out["elapsed_s"] = time.perf_counter() - t0
     return out

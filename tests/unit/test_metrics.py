@@ -205,3 +205,28 @@ def test_recommendation_rule_and_tie_breaks() -> None:
     assert "zero observed false disarms" in r.rule
     r2 = recommend(_table([5.0, 3.0, 3.0, 1.0], [1, 2, 1, 3], [0, 0, 0, 0]), pts, [6.0, 8.0])
     assert not r2.qualified and r2.index == 2  # fewest events (1), then lowest p95
+
+
+def test_parked_run_that_never_settles_uses_the_first_sample_and_flags_flying_at_end() -> None:
+    on_ground = np.ones(T.size, dtype=bool)
+    truth = Truth(T, on_ground, np.zeros_like(on_ground), ~on_ground)  # rest never reached
+    assert truth.t_landing_ref_s == 0.0
+    blown = landed_when((0.0, 3.0))  # wind on the pitot: "flying" from 3 s to the end
+    m = run_metrics(truth, grid(blown, landed_when((0.0, 30))))
+    assert m.missed_landing.tolist() == [True, False]
+    assert m.has_landing and not m.has_rest and not m.has_touchdown
+    assert m.false_flying_s == pytest.approx([27.0, 0.0])
+
+
+def test_delay_statistics_use_only_runs_with_a_touchdown() -> None:
+    agg = Aggregator(1)
+    agg.add(run_metrics(approach_truth(), grid(landed_when((12.0, 30)))))
+    on_ground = np.ones(T.size, dtype=bool)
+    parked = Truth(T, on_ground, np.zeros_like(on_ground), ~on_ground, t_rest_s=0.5)
+    agg.add(run_metrics(parked, grid(landed_when((0.0, 30)))))
+    tab = agg.table()
+    assert tab["landing_delay_p95_s"][0] == pytest.approx(2.0)  # the parked run is not "inf"
+    assert tab["touchdown_runs_n"][0] == 1 and tab["landing_runs_n"][0] == 2
+    assert tab["landing_delay_rest_median_s"][0] == pytest.approx(0.0)
+    both = Aggregator.combined([agg, agg]).table()
+    assert both["runs_n"][0] == 4 and both["landing_delay_max_s"][0] == pytest.approx(2.0)
