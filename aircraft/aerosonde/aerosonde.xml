@@ -43,6 +43,15 @@
     engine/aerosonde_prop.xml (20 in, Beard's C_T(J), C_Q(J)), as SPEC 12.3: about 85 N static,
     38 N at 25 m/s. Pusher behind the wing, thrust line through the CG (assumed).
 
+  MEASURED (jsbsim 1.3.3, dt 1/400 s, sea level; tests/integration/test_aircraft.py)
+  - Static thrust 81.9 N at full throttle (6210 rpm; the SPEC 12.3 motor/propeller equations
+    give 81.9 N at 6214 rpm, and 36.6 N at 25 m/s). Level trim at 25 m/s: throttle 0.78,
+    alpha 3.1 deg, elevator cmd -0.26; at 21 m/s: throttle 0.67, alpha 5.4 deg, elevator -0.47.
+  - Idle slow-down stall (C_L max) at 16.1 m/s (SPEC about 15-18 m/s).
+  - Full main-wheel braking from 10 m/s at mu 0.5: 15.0 m (load-transfer estimate 15.0 m).
+  - JSBSim step: stable at 1/100 s and finer (1/50 s diverges); use 1/400 s (or 1/200 s).
+    Bare run(): ~1.5e5 steps/s.
+
   PER-RUN FRICTION (what the simulator writes, verified on jsbsim 1.3.3)
   - Wheels (BOGEY, i = 0..2): gear/unit[i]/static_friction_coeff, dynamic_friction_coeff,
     rolling_friction_coeff (read-write). JSBSim's braking force coefficient is

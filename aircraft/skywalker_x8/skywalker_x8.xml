@@ -38,6 +38,16 @@
     give; stiffer values gave 10-12 g spikes.
     Friction as written: static 0.5, sliding 0.35 (SPEC 12.4 foam on short dry grass).
 
+  MEASURED (jsbsim 1.3.3, dt 1/400 s, sea level; tests/integration/test_aircraft.py)
+  - Static thrust 22.0 N at full throttle (6570 rpm). Level trim at 18 m/s: throttle 0.73,
+    alpha 1.8 deg, elevator cmd +0.07; at 12 m/s: throttle 0.53, alpha 6.4 deg, elevator -0.24.
+  - Idle slow-down stall (C_L max) at 9.26 m/s (SPEC 8-9 m/s, static C_L max 0.89 predicts 9.0).
+  - Belly slide from 12 m/s: 29.8 m at mu 0.25 (V^2/2 mu g = 29.4 m), 21.6 m at mu 0.35.
+  - Release at 1.3 x stall, +10 deg pitch, full throttle: 15 m height after 5.3 s;
+    at 0.7 x stall it sinks back to the ground.
+  - JSBSim step: rest and touchdown are stable at 1/100 s and finer (1/50 s chatters);
+    1/400 s is within ~5 % of 1/1000 s for touchdown peaks. Bare run(): ~1.1-1.6e5 steps/s.
+
   PER-RUN FRICTION (what the simulator writes, verified on jsbsim 1.3.3)
   - Each contact exposes read-write contact/unit[i]/static_friction_coeff and
     contact/unit[i]/dynamic_friction_coeff (i = 0..5 in the order below); writing them after

@@ -49,6 +49,16 @@
     1.5 m/s sink).
     Friction as written: static 0.5, sliding 0.35 (SPEC 12.4 foam on short dry grass).
 
+  MEASURED (jsbsim 1.3.3, dt 1/400 s, sea level; tests/integration/test_aircraft.py)
+  - Static thrust 8.45 N at full throttle. Level trim at 15 m/s: throttle 0.66, alpha 6.0 deg,
+    elevator cmd -0.24; at 13 m/s: throttle 0.59, alpha 8.8 deg, elevator -0.39.
+  - Idle slow-down stall (C_L max) at 11.4 m/s (SPEC about 10-11 m/s: +9 % of 10.5).
+  - Belly slide from 12 m/s: 28.8 m at mu 0.25 (V^2/2 mu g = 29.4 m), 20.9 m at mu 0.35.
+  - Release at 1.3 x stall, +10 deg pitch, full throttle: 15 m height after 6.8 s;
+    at 0.7 x stall it sinks back to the ground.
+  - JSBSim step: stable at 1/100 s and finer (1/50 s chatters); use 1/400 s.
+    Bare run(): ~1.3-1.6e5 steps/s.
+
   PER-RUN FRICTION (what the simulator writes, verified on jsbsim 1.3.3)
   - Each contact exposes read-write contact/unit[i]/static_friction_coeff and
     contact/unit[i]/dynamic_friction_coeff (i = 0..5 in the order below); writing them after
