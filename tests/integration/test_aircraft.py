@@ -341,3 +341,23 @@ def test_hold_force_reads_one_g_and_throw_accelerates_along_the_body(name: str) 
     fdm["external_reactions/throw/magnitude"] = throw_n / N_PER_LBF
     _steps(fdm, 0.2)
     assert fdm["velocities/u-fps"] * FT_M == pytest.approx(0.2 * throw_n / af.mass_kg, rel=0.15)
+
+
+def test_ground_friction_factor_scales_the_sliding_mu_of_every_contact() -> None:
+    """The alternative per-run route: ``ground/static-friction-factor = mu / sliding_mu_model``."""
+    af = get_airframe("skywalker_x8")
+    v0, mu = 12.0, 0.2
+    fdm = new_fdm(af)
+    rest_on_ground(fdm, seconds=0.5)
+    fdm["ic/u-fps"] = v0 / FT_M
+    fdm["ic/h-agl-ft"] = fdm["position/h-agl-ft"]
+    fdm.run_ic()
+    fdm["ground/static-friction-factor"] = mu / af.sliding_mu_model
+    dist, dt = 0.0, fdm.get_delta_t()
+    for _ in range(round(20.0 / dt)):
+        fdm.run()
+        vg = fdm["velocities/vg-fps"] * FT_M
+        dist += vg * dt
+        if vg < 0.05:
+            break
+    assert dist == pytest.approx(v0**2 / (2 * mu * G_M_S2), rel=0.1)
