@@ -30,6 +30,9 @@
   - Side force: only C_Yb -0.07359 is published (C_Yp, C_Yr, C_Yda = 0).
   - Yaw: C_nb = -0.00040 is published (slightly unstable); fwland adds +0.010 for the two
     winglets the real Zagi carries (assumed), giving C_nb = +0.0096 (weakly stable, no yaw drift).
+    The lateral modes stay lightly damped (no fin, C_nr = -0.00434 as published): a 3 deg aileron
+    doublet leaves a +-3 deg sideslip oscillation of about 4 s period that decays slowly; a
+    larger C_nr (-0.024) changed that little, so the published value is kept.
   - Lift and drag are resolved in the stability axes (rotation by alpha only, as Beard eq. 4.19):
     X = qS(-C_D cos a + C_L sin a), Z = qS(-C_D sin a - C_L cos a); side force and moments are body
     axes. Aerodynamic reference point = CG (the coefficients are about the CG).
