@@ -30,6 +30,9 @@ from dataclasses import dataclass
 
 G_M_S2 = 9.80665
 DEG = math.pi / 180.0
+#: The flare starts at the airframe's flare height or this many seconds of sink above the
+#: ground, whichever is higher (a slow-pitching airframe needs the time).
+FLARE_TIME_S = 2.0
 
 
 @dataclass(frozen=True)
@@ -53,16 +56,55 @@ class Gains:
     trim_pitch_rad: float = 2.0 * DEG
     trim_elevator: float = 0.0
     trim_throttle: float = 0.3
+    # Linear aero facts (SPEC 12, as in the models) for trim guesses: C_L0, C_La, C_m0, C_ma,
+    # C_mde (per rad) and the elevator travel (rad per unit command).
+    cl0: float = 0.0867
+    cla: float = 4.020
+    cm0: float = 0.02275
+    cma: float = -0.4629
+    cmde: float = -0.2292
+    de_max_rad: float = 30.0 * DEG
     k_yaw_damper: float = 0.2
-    kp_flare: float = 0.15  # rad pitch per m/s sink error in the flare
+    kp_flare: float = 0.3  # rad pitch per m/s sink error in the flare
     ground_elevator: float = 0.0  # elevator on the ground (+ = nose down)
+    alpha_max_rad: float = 11.0 * DEG  # flare alpha limit (a margin below the stall)
 
 
 GAINS: dict[str, Gains] = {
-    "skywalker_x8": Gains(),
-    "zagi": Gains(),
-    "aerosonde": Gains(kp_pitch=1.0, kd_pitch=0.1, ki_pitch=0.5, ground_elevator=0.3),
+    "skywalker_x8": Gains(alpha_max_rad=12.0 * DEG),
+    "zagi": Gains(
+        kp_pitch=4.0,
+        ki_pitch=3.0,
+        kd_pitch=0.5,
+        alpha_max_rad=10.5 * DEG,
+        cl0=0.09167,
+        cla=3.5016,
+        cm0=0.02,  # the model's reflex value (aircraft/zagi header), not the published -0.023
+        cma=-0.5675,
+        cmde=-0.3254,
+    ),
+    "aerosonde": Gains(
+        kp_pitch=1.0,
+        kd_pitch=0.1,
+        ki_pitch=0.5,
+        ground_elevator=0.3,
+        alpha_max_rad=10.0 * DEG,
+        cl0=0.23,
+        cla=5.61,
+        cm0=0.0135,
+        cma=-2.74,
+        cmde=-0.99,
+    ),
 }
+
+
+def trim_guess(g: Gains, mass_kg: float, va_m_s: float, area_m2: float) -> tuple[float, float]:
+    """Level-flight alpha (rad) and elevator command at ``va_m_s`` from the linear aero facts."""
+    q_s = 0.5 * 1.225 * va_m_s * va_m_s * area_m2
+    alpha = (mass_kg * G_M_S2 / q_s - g.cl0) / g.cla
+    alpha = _clip(alpha, -2.0 * DEG, g.alpha_max_rad)
+    de = -(g.cm0 + g.cma * alpha) / g.cmde
+    return alpha, _clip(de / g.de_max_rad, -0.9, 0.9)
 
 
 def _clip(x: float, lo: float, hi: float) -> float:
@@ -102,11 +144,17 @@ class Pilot:
         self._speed_i = gains.trim_throttle
         self._vz_i = gains.trim_pitch_rad
 
+    def set_trim(self, pitch_rad: float, elevator: float, throttle: float) -> None:
+        """Start the integrators at a trim guess (avoids the initial transient)."""
+        self._vz_i = pitch_rad
+        self._pitch_i = self.elevator = elevator
+        self._speed_i = self.throttle = throttle
+
     def pitch_to(self, theta_ref: float, theta: float, q: float) -> None:
         """Elevator for a pitch reference (trailing edge down = nose down = +)."""
         g = self.g
         err = theta_ref - theta
-        self._pitch_i = _clip(self._pitch_i - g.ki_pitch * err * self.dt, -0.6, 0.6)
+        self._pitch_i = _clip(self._pitch_i - g.ki_pitch * err * self.dt, -0.95, 0.95)
         self.elevator = _clip(self._pitch_i - g.kp_pitch * err + g.kd_pitch * q, -1.0, 1.0)
 
     def roll_to(self, phi_ref: float, phi: float, p: float, r: float) -> None:
@@ -157,7 +205,8 @@ class Pilot:
         self.throttle = _clip(self._speed_i + g.kp_speed * ste, 0.0, thr_max)
         k = 1.0 / max(s.va, 3.0)
         self._vz_i = _clip(self._vz_i + g.ki_vz * seb * k * self.dt * 10.0, -0.3, 0.3)
-        return _clip(self._vz_i + g.k_vz * 10.0 * seb * k, -15.0 * DEG, 15.0 * DEG)
+        theta_ref = _clip(self._vz_i + g.k_vz * 10.0 * seb * k, -15.0 * DEG, 15.0 * DEG)
+        return min(theta_ref, s.theta + g.alpha_max_rad - s.alpha)  # alpha protection
 
     def bank_for_course(self, chi_ref: float, vn: float, ve: float) -> float:
         """Bank reference for a ground course (rad), limited to ``max_bank_rad``."""
@@ -181,6 +230,7 @@ class State:
     """The true state handed to :meth:`Pilot.update` (SI, NED, rad); reused every step."""
 
     __slots__ = (
+        "alpha",
         "east_m",
         "h_lc_m",
         "h_m",
@@ -203,6 +253,7 @@ class State:
         self.t_s = self.north_m = self.east_m = self.h_m = self.h_lc_m = 0.0
         self.va = self.vn = self.ve = self.vd = 0.0
         self.phi = self.theta = self.psi = self.p = self.q = self.r = 0.0
+        self.alpha = 0.0
         self.on_ground = False
 
 
@@ -233,6 +284,8 @@ class ApproachPilot(Pilot):
         self.wheels = wheels
         self.phase = "glide"
         self._vd_flare0 = 0.0
+        self._h_flare0 = flare_height_m
+        self._thr_flare0 = 0.0
 
     def update(self, s: State) -> None:
         if s.on_ground or self.phase == "ground":
@@ -243,23 +296,27 @@ class ApproachPilot(Pilot):
         cross = -s.north_m * self.sin_c + s.east_m * self.cos_c
         gs = math.hypot(s.vn, s.ve)
         chi_ref = self.course - _clip(self.g.k_track * cross, -0.5, 0.5)
-        if self.phase == "glide" and s.h_lc_m < self.flare_h:
+        if self.phase == "glide" and s.h_lc_m < max(self.flare_h, FLARE_TIME_S * s.vd):
             self.phase = "flare"
             self._vd_flare0 = max(s.vd, self.td_sink)
+            self._h_flare0 = max(s.h_lc_m, 0.1)
+            self._thr_flare0 = self.throttle
         if self.phase == "glide":
             h_ref = max(-along * self.tan_gs, 0.0)
             vd_ref = gs * self.tan_gs - self.g.k_h * (h_ref - s.h_m)
             theta_ref = self.tecs(vd_ref, self.va_ref, s)
             phi_ref = self.bank_for_course(chi_ref, s.vn, s.ve)
         else:
-            frac = _clip(s.h_lc_m / self.flare_h, 0.0, 1.0)
+            frac = _clip(s.h_lc_m / self._h_flare0, 0.0, 1.0)
             vd_ref = self.td_sink + (self._vd_flare0 - self.td_sink) * frac
             err = s.vd - vd_ref
             self._vz_i = _clip(
                 self._vz_i + self.g.kp_flare * err * self.dt * 4.0, self.pitch_lo, self.pitch_hi
             )
             theta_ref = _clip(self._vz_i + self.g.kp_flare * err, self.pitch_lo, self.pitch_hi)
-            self.throttle = max(self.throttle - 2.0 * self.dt, 0.0)
+            # alpha protection: never pitch the wing into the stall to arrest the sink
+            theta_ref = min(theta_ref, s.theta + self.g.alpha_max_rad - s.alpha)
+            self.throttle = self._thr_flare0 * frac * frac  # fade out by touchdown
             phi_ref = 0.0
         self.pitch_to(theta_ref, s.theta, s.q)
         self.roll_to(phi_ref, s.phi, s.p, s.r)

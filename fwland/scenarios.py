@@ -21,8 +21,8 @@ Families (SPEC 7):
 - ``ground_wind``: parked and armed on the ground, gusty wind from ahead into the pitot.
 
 Assumptions (ours): wind below 0.6 x stall for flights (a pilot would not fly in more),
-3-15 m/s for parked runs; gusts are 1-cosine gusts of up to 0.5 x the mean wind; turbulence on
-or off (JSBSim's Milspec model, which below 1000 ft only switches on/off).
+0.3-0.7 x stall for parked runs; gusts are 1-cosine gusts of up to 0.5 x the mean wind;
+turbulence on or off (JSBSim's Milspec model, which below 1000 ft only switches on/off).
 """
 
 from __future__ import annotations
@@ -188,11 +188,13 @@ def _loiter(g: np.random.Generator, af: Airframe) -> dict[str, Value]:
 
 
 def _ground_wind(g: np.random.Generator, af: Airframe) -> dict[str, Value]:
-    speed = _u(g, 3.0, 12.0)
+    # Mean 0.3-0.7 x stall with gusts of up to 0.3 x the mean: strong enough to read on the
+    # pitot, below what lifts a parked airframe off (a flying wing would fly away at ~stall).
+    speed = _u(g, 0.3, 0.7) * af.stall_speed_m_s
     v: dict[str, Value] = {
         "wind_speed_m_s": speed,
         "wind_from_deg": _u(g, 0.0, 360.0),
-        "gust_amplitude_m_s": _u(g, 0.2, 0.6) * speed,
+        "gust_amplitude_m_s": _u(g, 0.1, 0.3) * speed,
         "gust_period_s": _u(g, 2.0, 6.0),
         "turbulence_on": True,
         "crosswind_angle_deg": _u(g, -30.0, 30.0),

@@ -53,6 +53,10 @@ REST_GROUNDSPEED_M_S = 0.1
 REST_VZ_M_S = 0.05
 REST_RATE_RAD_S = 0.01
 REST_HOLD_S = 0.5
+#: PX4 defaults of FW_LAUN_AC_THLD (m/s^2) and FW_LAUN_AC_T (s), SPEC 4: the simulated
+#: vehicle's own launch detector that starts the motor (see motor_start_s).
+LAUNCH_ACCEL_THRESHOLD_M_S2 = 30.0
+LAUNCH_ACCEL_TIME_S = 0.05
 #: JSBSim integration rate floor. Measured on the X8 nominal approach (scripts/bench_sim.py):
 #: touchdown sink 0.455 m/s at 400 Hz, 0.411 at 600 Hz, 0.411 at 800 Hz (converged), and
 #: sim/bare-run wall-time ratio 1.70, 1.47, 1.39: 600 Hz is converged and meets <= 1.5.
@@ -208,12 +212,22 @@ def _ground_init(sess: Session, yaw: float) -> InitialState:
 
 
 def _air_init(
-    north: float, east: float, h: float, course: float, va: float, gamma: float, wind: np.ndarray
+    sess: Session,
+    pilot: ap.Pilot,
+    pos: tuple[float, float, float],
+    course: float,
+    va: float,
+    gamma: float,
+    wind: np.ndarray,
 ) -> InitialState:
-    """Wings level on ``course`` at airspeed ``va`` and flight path ``gamma`` (air-relative)."""
+    """Wings level on ``course`` at airspeed ``va``, flight path ``gamma`` (air-relative), in
+    trim as far as the linear aero facts tell (the pilot's integrators start there too)."""
+    af = sess.af
+    alpha, de = ap.trim_guess(pilot.g, af.mass_kg, va, af.wing_area_m2)
+    pilot.set_trim(alpha + gamma, de, pilot.g.trim_throttle)
     v_air = (va * math.cos(gamma) * math.cos(course), va * math.cos(gamma) * math.sin(course))
     v = (v_air[0] + wind[0], v_air[1] + wind[1], -va * math.sin(gamma))
-    return InitialState(north, east, h, v, 0.0, gamma + 4.0 * ap.DEG, course)
+    return InitialState(pos[0], pos[1], pos[2], v, 0.0, alpha + gamma, course)
 
 
 def _plan_approach(sess: Session, draw: ScenarioDraw, dt: float, wind0: np.ndarray) -> Plan:
@@ -237,11 +251,27 @@ def _plan_approach(sess: Session, draw: ScenarioDraw, dt: float, wind0: np.ndarr
         ),
         wheels=bool(af.wheel_names),
     )
-    init = _air_init(
-        along * math.cos(course), along * math.sin(course), h0, course, va, -gs_rad, wind0
-    )
+    pos = (along * math.cos(course), along * math.sin(course), h0)
+    init = _air_init(sess, pilot, pos, course, va, -gs_rad, wind0)
     t_flight = -along / max(va - draw.f("wind_speed_m_s"), 3.0)
     return Plan(init, pilot, t_flight + 60.0, draw.f("ground_time_s"))
+
+
+def motor_start_s(draw: ScenarioDraw) -> float:
+    """When the motor runs up in a hand launch (s; inf = never).
+
+    With launch detection on, PX4 idles the motor until its launch detector fires: the throw
+    must exceed FW_LAUN_AC_THLD for FW_LAUN_AC_T (PX4 defaults, SPEC 4), then the motor waits
+    the drawn delay (FW_LAUN_MOT_DEL-like). A weaker throw is never detected and the airframe
+    glides (a real failed-launch mode). With detection off the pilot runs the motor up 1 s
+    before the throw. The simulated autopilot uses PX4's defaults, not the swept parameters.
+    """
+    t_throw = draw.f("hold_duration_s")
+    if not bool(draw["launch_detection_on"]):
+        return t_throw - 1.0
+    if draw.f("throw_accel_m_s2") <= LAUNCH_ACCEL_THRESHOLD_M_S2:
+        return math.inf
+    return t_throw + LAUNCH_ACCEL_TIME_S + draw.f("motor_delay_s")
 
 
 def _plan_hand_launch(sess: Session, draw: ScenarioDraw, dt: float, wind0: np.ndarray) -> Plan:
@@ -249,10 +279,7 @@ def _plan_hand_launch(sess: Session, draw: ScenarioDraw, dt: float, wind0: np.nd
     heading = math.radians(draw.f("wind_from_deg"))
     t_throw = draw.f("hold_duration_s")
     t_release = t_throw + draw.f("throw_duration_s")
-    on = bool(draw["launch_detection_on"])
-    # Motor: with launch detection PX4 idles until the throw is detected (~0.1 s) plus
-    # FW_LAUN_MOT_DEL; without it the pilot spins the motor up just before the throw.
-    t_motor = t_throw + 0.1 + draw.f("motor_delay_s") if on else t_throw - 1.0
+    t_motor = motor_start_s(draw)
     jx, jy, jz = (sess.get(f"inertia/i{a}{a}-slugs_ft2") * SLUGFT2_KGM2 for a in "xyz")
     plan = ap.Throw(
         mass_kg=sess.get("inertia/mass-slugs") * SLUG_KG,
@@ -292,7 +319,7 @@ def _plan_loiter(sess: Session, draw: ScenarioDraw, dt: float, wind0: np.ndarray
         descent_rate_m_s=draw.f("descent_rate_m_s"),
     )
     gamma = -math.asin(min(draw.f("descent_rate_m_s") / va, 0.3))
-    init = _air_init(0.0, 0.0, h0, course, va, gamma, wind0)
+    init = _air_init(sess, pilot, (0.0, 0.0, h0), course, va, gamma, wind0)
     return Plan(init, pilot, draw.f("duration_s"), math.inf)
 
 
@@ -489,6 +516,7 @@ def _fly(
         st.va = va = row[3] * FT_M
         st.vn, st.ve, st.vd = row[7] * FT_M, row[8] * FT_M, row[9] * FT_M
         st.p, st.q, st.r, st.phi, st.theta, st.psi = row[16:22]
+        st.alpha = row[4]
         st.on_ground = on_ground = max(row[wow]) > 0.0
         if not (-5.0 < h < MAX_HEIGHT_M and va < MAX_SPEED_M_S):
             raise SimulationDiverged(
@@ -533,6 +561,7 @@ def _observe(row: list[float], st: ap.State, t: float, wow: slice, agl: slice) -
     st.vn, st.ve, st.vd = row[7] * FT_M, row[8] * FT_M, row[9] * FT_M
     st.p, st.q, st.r = row[16], row[17], row[18]
     st.phi, st.theta, st.psi = row[19], row[20], row[21]
+    st.alpha = row[4]
     st.on_ground = max(row[wow]) > 0.0
     return st.on_ground
 
@@ -691,7 +720,7 @@ def _meta(draw: ScenarioDraw, tr: Trace, rate_hz: float, sub: int, i_td: int) ->
     if i_td >= 0:
         gs = tr.groundspeed_m_s
         meta.update(
-            touchdown_sink_m_s=float(tr.v_down_m_s[i_td]),
+            touchdown_sink_m_s=float(tr.v_down_m_s[max(i_td - 1, 0)]),
             touchdown_pitch_deg=math.degrees(float(tr.pitch_rad[i_td])),
             touchdown_roll_deg=math.degrees(float(tr.roll_rad[i_td])),
             touchdown_groundspeed_m_s=float(gs[i_td]),
@@ -704,6 +733,8 @@ def _meta(draw: ScenarioDraw, tr: Trace, rate_hz: float, sub: int, i_td: int) ->
                     tr.north_m[i_stop] - tr.north_m[i_td], tr.east_m[i_stop] - tr.east_m[i_td]
                 )
             )
+    if hand:
+        meta["motor_start_s"] = motor_start_s(draw)
     if hand and math.isfinite(tr.t_release_s):
         i_rel = int(np.searchsorted(tr.t_s, tr.t_release_s))
         i_rel = min(i_rel, tr.n - 1)

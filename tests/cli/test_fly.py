@@ -1,0 +1,110 @@
+"""``fwland fly`` and ``fwland airframes``: files, formats and the error paths (exit 2)."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from fwland.airframes import AIRFRAMES
+from fwland.cli import cli
+from fwland.trace import BOOL_COLUMNS, EVENT_NAMES, FLOAT_COLUMNS
+
+
+def run(*args: str) -> tuple[int, str, str]:
+    res = CliRunner().invoke(cli, list(args))
+    if res.exception is not None and not isinstance(res.exception, SystemExit):
+        raise res.exception
+    return res.exit_code, res.stdout, res.stderr
+
+
+def assert_one_line_error(code: int, err: str, *patterns: str) -> None:
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("fwland: error: ")
+    for p in patterns:
+        assert p in lines[0], lines[0]
+
+
+def test_airframes_lists_every_airframe_with_its_facts() -> None:
+    code, out, _ = run("airframes")
+    assert code == 0
+    for name, af in AIRFRAMES.items():
+        line = next(ln for ln in out.splitlines() if ln.startswith(name))
+        assert f"{af.mass_kg:.3f}" in line and f"{af.stall_speed_m_s:.1f}" in line
+        assert ", ".join(af.scenarios) in line
+    assert "mass_kg" in out and "cruise_m_s" in out
+
+
+@pytest.mark.jsbsim
+def test_fly_writes_trace_events_and_plot(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    code, stdout, _ = run(
+        "fly", "--airframe", "zagi", "--scenario", "hand_launch", "--seed", "3", "-o", str(out)
+    )
+    assert code == 0, stdout
+    assert "t_release_s=" in stdout
+    with (out / "trace.csv").open() as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        first = next(reader)
+    assert header[: 1 + len(FLOAT_COLUMNS) + len(BOOL_COLUMNS)] == [
+        "t_s",
+        *FLOAT_COLUMNS,
+        *BOOL_COLUMNS,
+    ]
+    assert all(
+        h.endswith(("_s", "_m", "_m_s", "_m_s2", "_rad", "_rad_s", "_n", "_kg_m3"))
+        or h in BOOL_COLUMNS
+        or h == "throttle_cmd"
+        for h in header
+    )
+    assert header[-1] == "load_right_wingtip_n"
+    assert first[0] == "0.000000" and first[header.index("held")] == "1"
+    ev = json.loads((out / "events.json").read_text())
+    assert ev["airframe"] == "zagi" and ev["seed"] == 3 and ev["jsbsim_version"] == "1.3.3"
+    assert set(ev["events"]) == set(EVENT_NAMES)
+    assert ev["events"]["t_release_s"] > ev["events"]["t_throw_s"] > 0
+    assert "throw_accel_m_s2" in ev["draw"] and isinstance(ev["failed_launch"], bool)
+    png = (out / "flight.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
+
+
+@pytest.mark.jsbsim
+def test_fly_output_is_byte_stable(tmp_path: Path) -> None:
+    args = ["fly", "--airframe", "skywalker_x8", "--scenario", "ground_wind", "--no-plot"]
+    assert run(*args, "-o", str(tmp_path / "a"))[0] == 0
+    assert run(*args, "-o", str(tmp_path / "b"))[0] == 0
+    for name in ("trace.csv", "events.json"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    assert not (tmp_path / "a" / "flight.png").exists()
+
+
+def test_unknown_airframe_lists_the_valid_ones(tmp_path: Path) -> None:
+    code, _, err = run("fly", "--airframe", "x9", "--scenario", "approach", "-o", str(tmp_path))
+    assert_one_line_error(code, err, "unknown airframe 'x9'", "aerosonde, skywalker_x8, zagi")
+
+
+def test_unknown_scenario_lists_the_valid_ones(tmp_path: Path) -> None:
+    code, _, err = run("fly", "--airframe", "zagi", "--scenario", "crash", "-o", str(tmp_path))
+    assert_one_line_error(code, err, "unknown scenario 'crash'", "approach, hand_launch")
+
+
+def test_unsupported_scenario_and_bad_seed_are_errors(tmp_path: Path) -> None:
+    o = str(tmp_path / "o")
+    code, _, err = run("fly", "--airframe", "aerosonde", "--scenario", "hand_launch", "-o", o)
+    assert_one_line_error(code, err, "does not fly scenario 'hand_launch'", "fwland airframes")
+    code, _, err = run(
+        "fly", "--airframe", "zagi", "--scenario", "approach", "--seed", "-1", "-o", o
+    )
+    assert_one_line_error(code, err, "--seed must be >= 0")
+    assert not (tmp_path / "o").exists()
+
+
+def test_help_has_an_example() -> None:
+    code, out, _ = run("fly", "--help")
+    assert code == 0 and "fwland fly --airframe zagi --scenario hand_launch" in out

@@ -1,0 +1,144 @@
+"""fwland.sim on the real JSBSim models: approaches, belly slides, throws, truth, determinism."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import multiprocessing as mp
+from functools import cache
+
+import numpy as np
+import pytest
+
+from fwland.airframes import AIRFRAMES, get_airframe
+from fwland.scenarios import draw_scenario, nominal_draw
+from fwland.sim import SimulationTimeout, first_rest_s, simulate
+from fwland.trace import Trace
+
+pytestmark = pytest.mark.jsbsim
+
+HAND = sorted(a for a, af in AIRFRAMES.items() if af.launch == "hand")
+BELLY = sorted(a for a, af in AIRFRAMES.items() if af.landing == "belly")
+G = 9.81
+
+
+@cache
+def _nominal(airframe: str, scenario: str) -> Trace:
+    return simulate(nominal_draw(airframe, scenario))
+
+
+def _digest(tr: Trace) -> str:
+    h = hashlib.sha256()
+    for name, col in tr.columns().items():
+        h.update(name.encode())
+        h.update(np.ascontiguousarray(col).tobytes())
+    h.update(repr(sorted(tr.events().items())).encode())
+    return h.hexdigest()
+
+
+def _digest_in_child(args: tuple[str, str, int, int]) -> str:
+    return _digest(simulate(draw_scenario(*args)))
+
+
+@pytest.mark.parametrize("airframe", sorted(AIRFRAMES))
+def test_nominal_approach_touches_down_gently_and_comes_to_rest(airframe: str) -> None:
+    af = get_airframe(airframe)
+    tr = _nominal(airframe, "approach")
+    m = tr.meta
+    assert math.isfinite(tr.t_touchdown_s) and math.isfinite(tr.t_rest_s)
+    assert tr.t_rest_s > tr.t_touchdown_s
+    assert 0.0 < m["touchdown_sink_m_s"] < 1.5
+    assert af.min_touchdown_pitch_deg <= m["touchdown_pitch_deg"] <= af.max_touchdown_pitch_deg
+    assert abs(m["touchdown_roll_deg"]) < 5.0
+    after = tr.t_s >= tr.t_rest_s
+    assert tr.on_ground[after].all() and not tr.airborne[after].any()
+    assert tr.airborne[tr.t_s < tr.t_touchdown_s].all()
+    assert tr.armed.all() and not tr.held.any()
+    # at rest on the ground the ideal IMU reads 1 g up
+    f = np.sqrt(tr.f_x_m_s2**2 + tr.f_y_m_s2**2 + tr.f_z_m_s2**2)
+    assert np.allclose(f[after], 9.78, atol=0.05)
+    assert tr.t_s[-1] >= tr.t_rest_s + 8.0  # armed on the ground to the end
+
+
+@pytest.mark.parametrize("airframe", BELLY)
+def test_belly_slide_matches_v2_over_2_mu_g(airframe: str) -> None:
+    tr = _nominal(airframe, "approach")
+    mu = float(tr.meta["draw"]["mu_sliding"])
+    v = tr.meta["touchdown_groundspeed_m_s"]
+    expected = v * v / (2.0 * mu * G)
+    assert tr.meta["slide_distance_m"] == pytest.approx(expected, rel=0.25)
+
+
+@pytest.mark.parametrize("airframe", HAND)
+def test_nominal_throw_climbs_above_15_m_within_15_s_without_stalling(airframe: str) -> None:
+    af = get_airframe(airframe)
+    tr = _nominal(airframe, "hand_launch")
+    assert not tr.failed_launch and math.isnan(tr.t_touchdown_s)
+    flying = tr.t_s >= tr.t_release_s
+    high = np.flatnonzero(tr.height_agl_m > 15.0)
+    assert high.size and tr.t_s[high[0]] - tr.t_release_s < 15.0
+    assert tr.airspeed_true_m_s[flying].min() > af.stall_speed_m_s
+    assert np.degrees(tr.alpha_rad[flying]).max() < 12.0
+    assert tr.held[~flying].all() and not tr.held[flying].any()
+    assert tr.t_throw_s == pytest.approx(tr.t_release_s - 0.3)
+
+
+@pytest.mark.parametrize("airframe", HAND)
+def test_hand_holds_the_airframe_at_1_g_before_the_throw(airframe: str) -> None:
+    tr = _nominal(airframe, "hand_launch")
+    before = tr.t_s < tr.t_throw_s
+    f = np.sqrt(tr.f_x_m_s2**2 + tr.f_y_m_s2**2 + tr.f_z_m_s2**2)
+    assert f[before].mean() == pytest.approx(9.78, abs=0.1)
+    assert np.abs(tr.height_agl_m[before] - 1.5).max() < 0.1
+    assert not tr.on_ground[before].any() and not tr.airborne[before].any()
+    throw = (tr.t_s >= tr.t_throw_s + 0.02) & (tr.t_s < tr.t_release_s)
+    assert tr.f_x_m_s2[throw].mean() > 25.0  # the stroke is along the body
+
+
+@pytest.mark.parametrize("airframe", HAND)
+def test_throw_at_0_7_stall_sinks_and_is_a_failed_launch(airframe: str) -> None:
+    d = nominal_draw(airframe, "hand_launch", release_speed_factor=0.7, launch_detection_on=True)
+    tr = simulate(d)
+    assert tr.failed_launch
+    assert math.isfinite(tr.t_touchdown_s) and tr.t_touchdown_s > tr.t_release_s
+    assert tr.height_agl_m.max() < 3.0
+    assert tr.meta["release_airspeed_m_s"] < 0.9 * get_airframe(airframe).stall_speed_m_s
+
+
+@pytest.mark.parametrize("airframe", sorted(AIRFRAMES))
+def test_loiter_and_ground_wind_fly_their_draws(airframe: str) -> None:
+    lo = simulate(draw_scenario(airframe, "loiter", 0, 1))
+    assert not lo.on_ground.any() and lo.airborne.all()
+    assert lo.airspeed_true_m_s[200:].min() > get_airframe(airframe).stall_speed_m_s
+    gw = simulate(draw_scenario(airframe, "ground_wind", 0, 1))
+    assert gw.on_ground.mean() > 0.99 and gw.armed.all()
+    assert np.hypot(gw.wind_north_m_s, gw.wind_east_m_s).max() > 3.0
+    assert gw.airspeed_true_m_s.max() > 3.0  # wind blows into the pitot
+
+
+def test_same_draw_is_bit_identical_also_in_another_process() -> None:
+    args = ("skywalker_x8", "approach", 11, 2)
+    here = _digest(simulate(draw_scenario(*args)))
+    assert here == _digest(simulate(draw_scenario(*args)))
+    with mp.get_context("spawn").Pool(1) as pool:
+        assert pool.apply(_digest_in_child, (args,)) == here
+    assert _digest(simulate(draw_scenario("skywalker_x8", "approach", 12, 2))) != here
+
+
+def test_turbulence_is_seeded() -> None:
+    d = draw_scenario("zagi", "ground_wind", 3, 0)
+    a, b = simulate(d), simulate(d)
+    assert np.array_equal(a.wind_north_m_s, b.wind_north_m_s)
+    assert np.std(np.diff(a.wind_north_m_s)) > 0.0
+
+
+def test_timeout_raises() -> None:
+    with pytest.raises(SimulationTimeout, match="wall clock"):
+        simulate(nominal_draw("zagi", "approach"), timeout_s=0.0)
+
+
+def test_first_rest_needs_half_a_second() -> None:
+    t = np.arange(0, 2.0, 0.01)
+    rest = (t > 0.5) & (t < 0.9) | (t > 1.0)
+    assert first_rest_s(t, rest) == pytest.approx(1.51)
+    assert math.isnan(first_rest_s(t, np.zeros_like(rest)))
