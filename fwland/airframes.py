@@ -58,8 +58,8 @@ RUNWAY_SCENARIOS: tuple[str, ...] = ("approach", "loiter", "ground_wind")
 class Airframe:
     """Facts about one airframe (SI). ``contact_names`` are in JSBSim ``gear/unit[i]`` order.
 
-    ``stall_speed_m_s`` is SPEC 12's stated stall speed at ``mass_kg`` (sea level),
-    ``model_stall_speed_m_s`` the one measured on the JSBSim model (within 15 % of it);
+    ``stall_speed_m_s`` is the 1 g stall speed measured on the JSBSim model at ``mass_kg``, sea
+    level (idle slow-down, C_L max); ``spec_stall_speed_m_s`` the one SPEC 12 states;
     ``approach_speed_m_s`` and ``glide_slope_deg`` are the nominal approach;
     ``max_touchdown_pitch_deg`` is the pitch above which the tail contact strikes first;
     ``sliding_mu_model`` is the sliding coefficient written in the XML (the per-run factor is
@@ -86,7 +86,7 @@ class Airframe:
     min_touchdown_pitch_deg: float
     hand_launch_speed_m_s: float  # nominal release airspeed (nan for runway airframes)
     static_thrust_n: float  # measured at full throttle, zero airspeed, sea level
-    model_stall_speed_m_s: float  # measured on the model (idle slow-down, C_L max), sea level
+    spec_stall_speed_m_s: float  # stall speed stated in SPEC 12 (the model is within 15 %)
     cruise_throttle: float  # measured level-flight trim at cruise_speed_m_s
     cruise_alpha_deg: float
     cruise_elevator_cmd: float  # fcs/elevator-cmd-norm at cruise trim (+ = nose down)
@@ -141,7 +141,7 @@ AIRFRAMES: dict[str, Airframe] = {
         span_m=2.1,
         wing_area_m2=0.75,
         chord_m=0.3571,
-        stall_speed_m_s=8.5,  # SPEC 12.1: model stall about 8-9 m/s
+        stall_speed_m_s=9.26,  # measured on the model
         cruise_speed_m_s=18.0,
         launch="hand",
         landing="belly",
@@ -154,7 +154,7 @@ AIRFRAMES: dict[str, Airframe] = {
         min_touchdown_pitch_deg=-1.0,
         hand_launch_speed_m_s=12.0,
         static_thrust_n=22.0,
-        model_stall_speed_m_s=9.26,
+        spec_stall_speed_m_s=8.5,  # SPEC 12.1: about 8-9 m/s
         cruise_throttle=0.73,
         cruise_alpha_deg=1.79,
         cruise_elevator_cmd=0.07,
@@ -174,7 +174,7 @@ AIRFRAMES: dict[str, Airframe] = {
         span_m=1.4224,
         wing_area_m2=0.2589,
         chord_m=0.3302,
-        stall_speed_m_s=10.5,  # SPEC 12.2: about 10-11 m/s
+        stall_speed_m_s=11.43,  # measured on the model
         cruise_speed_m_s=15.0,
         launch="hand",
         landing="belly",
@@ -187,7 +187,7 @@ AIRFRAMES: dict[str, Airframe] = {
         min_touchdown_pitch_deg=-1.0,
         hand_launch_speed_m_s=14.0,
         static_thrust_n=8.45,
-        model_stall_speed_m_s=11.43,
+        spec_stall_speed_m_s=10.5,  # SPEC 12.2: about 10-11 m/s
         cruise_throttle=0.66,
         cruise_alpha_deg=6.03,
         cruise_elevator_cmd=-0.24,
@@ -207,7 +207,7 @@ AIRFRAMES: dict[str, Airframe] = {
         span_m=2.8956,
         wing_area_m2=0.55,
         chord_m=0.18994,
-        stall_speed_m_s=16.5,  # SPEC 12.3: about 15-18 m/s
+        stall_speed_m_s=16.06,  # measured on the model
         cruise_speed_m_s=25.0,
         launch="runway",
         landing="wheels",
@@ -220,7 +220,7 @@ AIRFRAMES: dict[str, Airframe] = {
         min_touchdown_pitch_deg=0.0,
         hand_launch_speed_m_s=float("nan"),
         static_thrust_n=81.9,
-        model_stall_speed_m_s=16.06,
+        spec_stall_speed_m_s=16.5,  # SPEC 12.3: about 15-18 m/s
         cruise_throttle=0.78,
         cruise_alpha_deg=3.07,
         cruise_elevator_cmd=-0.26,

@@ -224,7 +224,8 @@ def test_level_flight_at_cruise_is_held(name: str) -> None:
 def test_idle_slow_down_stalls_near_spec_stall_speed(name: str) -> None:
     af = get_airframe(name)
     v_stall = stall_speed(af)
-    assert abs(v_stall / af.stall_speed_m_s - 1.0) < 0.15, v_stall
+    assert abs(v_stall / af.spec_stall_speed_m_s - 1.0) < 0.15, v_stall
+    assert v_stall == pytest.approx(af.stall_speed_m_s, rel=0.03)  # the registry's value
 
 
 @pytest.mark.parametrize("name", NAMES)
