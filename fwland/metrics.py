@@ -708,14 +708,16 @@ class Aggregator:
 RECOMMENDATION_RULE = (
     "safest setting: among grid points with zero observed false disarms in the air, zero "
     "premature takeoffs in hand and zero disarms in hand over all runs of the airframe, the "
-    "lowest p95 landing delay from touchdown (a missed landing counts as infinite); ties go to "
-    "the lower false-landed rate, then the lower p95 takeoff delay, then the point closest to "
-    "the PX4 default (range-normalised), then grid order"
+    "lowest p95 landing delay from touchdown over the approach runs (a missed landing counts "
+    "as infinite); ties go to the lower missed-landing rate (all runs with a landing), then the "
+    "lower false-landed rate, then the lower p95 takeoff delay, then the point closest to the "
+    "PX4 default (range-normalised), then grid order"
 )
 #: Used instead when no grid point qualifies.
 FALLBACK_RULE = (
-    "no grid point had zero false disarms, premature takeoffs and disarms in hand; chose the "
-    "fewest such events, then the rule's order"
+    "no grid point had zero false disarms, premature takeoffs and disarms in hand (events no "
+    "setting of the swept parameters prevents); chose the fewest such events, then the "
+    "lowest p95 landing delay over the approach runs, then the same tie-breaks"
 )
 
 
@@ -733,13 +735,18 @@ def recommend(
     table: Mapping[str, npt.ArrayLike],
     point_values: npt.ArrayLike,
     default_values: Sequence[float] | None = None,
+    delay_table: Mapping[str, npt.ArrayLike] | None = None,
 ) -> Recommendation:
     """Pick the safest point from an aggregate table (scenario "all" of one airframe).
 
-    ``point_values``: ``(P, k)`` values of the swept parameters; ``default_values``: ``(k,)``
-    PX4 defaults (for the distance tie-break). Deterministic: a total order ends in the index.
+    ``delay_table`` (default ``table``): where the p95 landing delay comes from (the approach
+    scenario's table). ``point_values``: ``(P, k)`` values of the swept parameters;
+    ``default_values``: ``(k,)`` PX4 defaults (for the distance tie-break). Deterministic: a
+    total order ending in the index.
     """
     col = {k: np.asarray(v, dtype=np.float64) for k, v in table.items()}
+    delay_src = delay_table if delay_table is not None else table
+    p95_all = np.asarray(delay_src["landing_delay_p95_s"], dtype=np.float64)
     pts = np.asarray(point_values, dtype=np.float64).reshape(len(col["runs_n"]), -1)
     bad = col["false_disarm_n"] + col["premature_takeoff_n"] + col["disarm_in_hand_n"]
     qualified = bad == 0
@@ -751,10 +758,10 @@ def recommend(
         dist = np.abs((pts - np.asarray(default_values, dtype=np.float64)) / span).sum(axis=1)
 
     def key(i: int) -> tuple[float, ...]:
-        p95 = col["landing_delay_p95_s"][i]
         return (
             float(bad[i]) if not qualified.any() else 0.0,
-            _nan_last(p95),
+            _nan_last(p95_all[i]),
+            _nan_last(col["missed_landing_rate"][i]),
             _nan_last(col["false_landed_rate"][i]),
             _nan_last(col["takeoff_delay_p95_s"][i]),
             float(np.round(dist[i], 9)),

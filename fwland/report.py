@@ -259,7 +259,7 @@ def summary_lines(summaries: Sequence[Mapping[str, Any]]) -> list[str]:
     """The short end-of-sweep table: per airframe and path, recommended vs PX4 default."""
     head = (
         f"{'airframe':<14}{'path':<8}{'setting':<13}{'values':<36}{'p95 land s':>11}"
-        f"{'false land':>11}{'false disarm':>13}{'premature':>10}"
+        f"{'missed':>8}{'false land':>11}{'false disarm':>13}{'premature':>10}"
     )
     lines = [head, "-" * len(head)]
     for s in summaries:
@@ -268,7 +268,8 @@ def summary_lines(summaries: Sequence[Mapping[str, Any]]) -> list[str]:
             vals = " ".join(f"{k}={fmt_value(v)}" for k, v in r["values"].items())
             lines.append(
                 f"{s['airframe']:<14}{s['airspeed_path']:<8}{label:<13}{vals:<36}"
-                f"{_short(r['landing_delay_p95_s']):>11}{_rate(r['false_landed_rate']):>11}"
+                f"{_short(r['landing_delay_p95_s']):>11}{_rate(r['missed_landing_rate']):>8}"
+                f"{_rate(r['false_landed_rate']):>11}"
                 f"{_rate(r['false_disarm_rate']):>13}{_rate(r['premature_takeoff_rate']):>10}"
             )
     return lines
@@ -366,15 +367,19 @@ def _write_runs(
     return aggs, failures
 
 
-def _point_summary(plan: Any, table: Mapping[str, Any], i: int) -> dict[str, Any]:
+def _point_summary(plan: Any, tables: Mapping[str, Mapping[str, Any]], i: int) -> dict[str, Any]:
+    table = tables["all"]
+    delay = tables.get("approach", table)
+
     def num(col: str) -> float:
         return float(table[col][i])
 
     return {
         "point_index": i,
         "values": dict(zip(plan.grid_names, plan.point_values[i], strict=True)),
-        "landing_delay_p95_s": num("landing_delay_p95_s"),
-        "landing_delay_median_s": num("landing_delay_median_s"),
+        "landing_delay_p95_s": float(delay["landing_delay_p95_s"][i]),
+        "landing_delay_median_s": float(delay["landing_delay_median_s"][i]),
+        "landing_delay_p95_all_touchdowns_s": num("landing_delay_p95_s"),
         "missed_landing_rate": num("missed_landing_rate"),
         "false_landed_rate": num("false_landed_rate"),
         "false_landed_rate_hi": num("false_landed_rate_hi"),
@@ -388,10 +393,20 @@ def _point_summary(plan: Any, table: Mapping[str, Any], i: int) -> dict[str, Any
     }
 
 
-def _recommend_path(plan: Any, table_all: Mapping[str, Any]) -> Recommendation:
+def _recommend_path(plan: Any, tables: Mapping[str, Mapping[str, Any]]) -> Recommendation:
+    """Recommendation over the grid points: safety over all runs, delay from the approaches."""
     n = plan.n_grid
-    grid_only = {k: np.asarray(v)[:n] for k, v in table_all.items()}
-    return recommend(grid_only, np.asarray(plan.point_values[:n]), plan.default_values)
+
+    def grid_only(t: Mapping[str, Any]) -> dict[str, Any]:
+        return {k: np.asarray(v)[:n] for k, v in t.items()}
+
+    delay = tables.get("approach", tables["all"])
+    return recommend(
+        grid_only(tables["all"]),
+        np.asarray(plan.point_values[:n]),
+        plan.default_values,
+        delay_table=grid_only(delay),
+    )
 
 
 def _write_heatmaps(
@@ -465,7 +480,7 @@ def _write_airframe(
                     plan.point_kinds,
                 ):
                     table.row(row)
-            rec = recs[p] = _recommend_path(plan, tables["all"])
+            rec = recs[p] = _recommend_path(plan, tables)
             files += _write_heatmaps(plan, airframe, p, tables["all"], rec.index)
             summaries.append(
                 {
@@ -474,8 +489,8 @@ def _write_airframe(
                     "rule": rec.rule,
                     "qualified": rec.qualified,
                     "n_qualified": rec.n_qualified,
-                    "recommended": _point_summary(plan, tables["all"], rec.index),
-                    "px4_default": _point_summary(plan, tables["all"], plan.default_index),
+                    "recommended": _point_summary(plan, tables, rec.index),
+                    "px4_default": _point_summary(plan, tables, plan.default_index),
                     "failed_runs": sum(failures.values()),
                 }
             )

@@ -47,7 +47,7 @@ from fwland.metrics import (
 #: Scenario families run when none are given (each airframe runs those it supports).
 DEFAULT_SCENARIOS: tuple[str, ...] = ("approach", "hand_launch", "loiter", "ground_wind")
 #: Monte Carlo draws per airframe and scenario of the default study.
-DEFAULT_RUNS = 8
+DEFAULT_RUNS = 20
 #: Default grid axes: name -> (lowest, highest, step), clipped to the profile's range.
 DEFAULT_GRID_SPEC: tuple[tuple[str, float, float, float], ...] = (
     ("LNDFW_AIRSPD_MAX", 2.0, 14.0, 1.0),

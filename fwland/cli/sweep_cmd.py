@@ -158,5 +158,8 @@ def sweep_command(quiet: bool, **kw: Any) -> None:
     )
     for line in summary_lines(result.summaries):
         click.echo(line)
-    if result.summaries:
-        click.echo(f"rule: {result.summaries[0]['rule']}")
+    rules: dict[str, list[str]] = {}
+    for s in result.summaries:
+        rules.setdefault(s["rule"], []).append(f"{s['airframe']}/{s['airspeed_path']}")
+    for rule, who in rules.items():
+        click.echo(f"rule ({', '.join(who)}): {rule}")

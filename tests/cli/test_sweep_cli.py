@@ -40,7 +40,7 @@ def test_sweep_writes_reports_and_prints_summary(tmp_path: Path) -> None:
     header = (out / "zagi.csv").read_text().splitlines()[0].split(",")
     assert "LNDFW_VELI_MAX" in header and "LNDFW_XYACC_MAX" not in header  # the user's name
     assert "recommended" in res.output and "PX4 default" in res.output
-    assert "rule: safest setting" in res.output
+    assert "rule (zagi/kalman): " in res.output
 
 
 def test_quiet_prints_nothing(tmp_path: Path) -> None:

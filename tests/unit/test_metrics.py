@@ -194,6 +194,7 @@ def _table(p95: list[float], fd: list[int], fl: list[float]) -> dict[str, np.nda
         "premature_takeoff_n": z,
         "disarm_in_hand_n": z,
         "false_landed_rate": np.array(fl),
+        "missed_landing_rate": z,
         "takeoff_delay_p95_s": z,
     }
 
