@@ -427,6 +427,16 @@ class ProcessExecutor:
 # --------------------------------------------------------------------------------------------
 
 
+def dask_setup(worker: Any) -> None:
+    """dask preload hook: local-cluster workers ignore Ctrl-C (the client stops them cleanly).
+
+    The terminal sends SIGINT to the whole process group; without this each worker would print
+    a KeyboardInterrupt traceback while the sweep shuts the cluster down.
+    """
+    with contextlib.suppress(ValueError):  # not in the main thread: leave it
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _import_distributed() -> Any:
     try:
         import distributed
@@ -464,14 +474,21 @@ class DaskExecutor:
         if self.scheduler is None:
             import dask
 
-            # a worker that dies twice on the same task -> KilledWorker -> "worker_died"
-            with dask.config.set({"distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1}):
+            # A worker that dies twice on the same task -> KilledWorker -> "worker_died".
+            # Saturation 1.0: a worker holds only the task it runs, so a death is charged to
+            # that task alone, not to innocent tasks queued behind it.
+            local_config = {
+                "distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1,
+                "distributed.scheduler.worker-saturation": 1.0,
+            }
+            with dask.config.set(local_config):
                 self._cluster = distributed.LocalCluster(
                     n_workers=self.jobs,
                     threads_per_worker=1,
                     processes=True,
                     dashboard_address=None,
                     silence_logs=logging.CRITICAL,
+                    preload=["fwland.executors"],  # runs dask_setup() in each worker
                 )
             self._client = distributed.Client(self._cluster, set_as_default=False)
         else:

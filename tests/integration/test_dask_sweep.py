@@ -3,8 +3,14 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
+import psutil
 import pytest
 
 pytest.importorskip("distributed")
@@ -49,3 +55,25 @@ def test_dask_local_cluster_matches_the_process_pool(tmp_path: Path) -> None:
     for name in a:
         assert a[name] == b[name], name
     assert any(n.endswith("_runs.csv") for n in a)
+
+
+def test_ctrl_c_on_a_dask_sweep_stops_cleanly(tmp_path: Path) -> None:
+    out = tmp_path / "reports"
+    cmd = [sys.executable, "-m", "fwland", "sweep", "--airframe", "zagi", "--scenario", "approach"]
+    cmd += ["--runs", "8", "--executor", "dask", "--jobs", "2", "--quiet", "-o", str(out)]
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
+    records = out / ".fwland-runs" / "runs.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if records.exists() and records.read_bytes().count(b"\n") >= 1:
+            break
+        time.sleep(0.02)
+    children = psutil.Process(proc.pid).children(recursive=True)
+    os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C reaches the workers too
+    _out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "--resume" in err
+    _gone, alive = psutil.wait_procs(children, timeout=10)
+    assert not alive
