@@ -102,6 +102,10 @@ class CsvTable:
     def row(self, values: Mapping[str, str]) -> None:
         self._w.writerow([values[c] for c in self.columns])
 
+    def writerow(self, cells: Sequence[str]) -> None:
+        """A row already in column order."""
+        self._w.writerow(cells)
+
 
 def aggregate_header(grid_names: Sequence[str]) -> tuple[str, ...]:
     """Columns of ``<airframe>.csv``."""
@@ -360,11 +364,29 @@ def _write_runs(
                 metrics = rec["metrics"][p] if ok else nan_metrics
                 if ok:
                     aggs[(p, scenario)].add(record_metrics(rec, p))
-                for i in range(n_points):
-                    row = {**fixed, "airspeed_path": p, **point_cells_[i]}
-                    row.update(run_metric_cells(metrics, i))
-                    table.row(row)
+                fixed["airspeed_path"] = p
+                _write_run_rows(table, fixed, point_cells_, metrics)
     return aggs, failures
+
+
+def _write_run_rows(
+    table: CsvTable,
+    fixed: Mapping[str, str],
+    point_cells_: Sequence[Mapping[str, str]],
+    metrics: Mapping[str, Sequence[float]],
+) -> None:
+    """The P rows of one run and path: cells formatted column by column (fast path)."""
+    formatted = {
+        name: [(fmt_int if name in INTEGER_METRICS else fmt_metric)(v) for v in metrics[name]]
+        for name in POINT_METRICS
+    }
+    for i, cells in enumerate(point_cells_):
+        table.writerow(
+            [
+                formatted[c][i] if c in formatted else cells[c] if c in cells else fixed[c]
+                for c in table.columns
+            ]
+        )
 
 
 def _point_summary(plan: Any, tables: Mapping[str, Mapping[str, Any]], i: int) -> dict[str, Any]:
