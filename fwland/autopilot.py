@@ -33,6 +33,8 @@ DEG = math.pi / 180.0
 #: The flare starts at the airframe's flare height or this many seconds of sink above the
 #: ground, whichever is higher (a slow-pitching airframe needs the time).
 FLARE_TIME_S = 2.0
+#: Low-pass time constant of the airspeed derivative in TECS (turbulence makes it noisy).
+VA_DOT_TAU_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -60,6 +62,7 @@ class Gains:
     # C_mde (per rad) and the elevator travel (rad per unit command).
     cl0: float = 0.0867
     cla: float = 4.020
+    clde: float = 0.2781
     cm0: float = 0.02275
     cma: float = -0.4629
     cmde: float = -0.2292
@@ -79,18 +82,22 @@ GAINS: dict[str, Gains] = {
         alpha_max_rad=10.5 * DEG,
         cl0=0.09167,
         cla=3.5016,
+        clde=0.2724,
         cm0=0.02,  # the model's reflex value (aircraft/zagi header), not the published -0.023
         cma=-0.5675,
         cmde=-0.3254,
     ),
     "aerosonde": Gains(
-        kp_pitch=1.0,
-        kd_pitch=0.1,
-        ki_pitch=0.5,
+        kp_pitch=3.0,
+        kd_pitch=0.3,
+        ki_pitch=2.0,
+        kp_speed=0.06,
+        ki_speed=0.04,
         ground_elevator=0.3,
         alpha_max_rad=10.0 * DEG,
         cl0=0.23,
         cla=5.61,
+        clde=0.13,
         cm0=0.0135,
         cma=-2.74,
         cmde=-0.99,
@@ -101,7 +108,10 @@ GAINS: dict[str, Gains] = {
 def trim_guess(g: Gains, mass_kg: float, va_m_s: float, area_m2: float) -> tuple[float, float]:
     """Level-flight alpha (rad) and elevator command at ``va_m_s`` from the linear aero facts."""
     q_s = 0.5 * 1.225 * va_m_s * va_m_s * area_m2
-    alpha = (mass_kg * G_M_S2 / q_s - g.cl0) / g.cla
+    cl = mass_kg * G_M_S2 / q_s
+    # C_L0 + C_La a + C_Lde de = C_L and C_m0 + C_ma a + C_mde de = 0, solved for (a, de)
+    det = g.cla * g.cmde - g.clde * g.cma
+    alpha = ((cl - g.cl0) * g.cmde + g.clde * g.cm0) / det
     alpha = _clip(alpha, -2.0 * DEG, g.alpha_max_rad)
     de = -(g.cm0 + g.cma * alpha) / g.cmde
     return alpha, _clip(de / g.de_max_rad, -0.9, 0.9)
@@ -140,13 +150,17 @@ class Pilot:
         self.va_min_m_s = 0.0  # speed protection threshold (set by the simulator)
         self._va_prev = math.nan
         self._va_dot = 0.0
+        self._alpha_f = 0.0
         self._pitch_i = gains.trim_elevator
         self._speed_i = gains.trim_throttle
         self._vz_i = gains.trim_pitch_rad
 
-    def set_trim(self, pitch_rad: float, elevator: float, throttle: float) -> None:
+    def set_trim(
+        self, pitch_rad: float, elevator: float, throttle: float, alpha_rad: float = 0.0
+    ) -> None:
         """Start the integrators at a trim guess (avoids the initial transient)."""
         self._vz_i = pitch_rad
+        self._alpha_f = alpha_rad
         self._pitch_i = self.elevator = elevator
         self._speed_i = self.throttle = throttle
 
@@ -194,7 +208,7 @@ class Pilot:
         g = self.g
         dva = (s.va - self._va_prev) / self.dt if self._va_prev == self._va_prev else 0.0
         self._va_prev = s.va
-        self._va_dot += (dva - self._va_dot) * min(self.dt / 0.3, 1.0)
+        self._va_dot += (dva - self._va_dot) * min(self.dt / VA_DOT_TAU_S, 1.0)
         e_h = s.vd - vd_ref  # climb-rate error (m/s, + = climb more)
         va_dot_ref = _clip(0.5 * (va_ref - s.va), -1.5, 1.5)
         e_v = max(s.va, 3.0) / G_M_S2 * (va_dot_ref - self._va_dot)
@@ -206,7 +220,12 @@ class Pilot:
         k = 1.0 / max(s.va, 3.0)
         self._vz_i = _clip(self._vz_i + g.ki_vz * seb * k * self.dt * 10.0, -0.3, 0.3)
         theta_ref = _clip(self._vz_i + g.k_vz * 10.0 * seb * k, -15.0 * DEG, 15.0 * DEG)
-        return min(theta_ref, s.theta + g.alpha_max_rad - s.alpha)  # alpha protection
+        return min(theta_ref, self.pitch_ceiling(s))
+
+    def pitch_ceiling(self, s: State) -> float:
+        """Alpha protection: the pitch at which the (0.5 s low-passed) alpha hits the limit."""
+        self._alpha_f += (s.alpha - self._alpha_f) * min(self.dt / 0.5, 1.0)
+        return s.theta + self.g.alpha_max_rad - self._alpha_f
 
     def bank_for_course(self, chi_ref: float, vn: float, ve: float) -> float:
         """Bank reference for a ground course (rad), limited to ``max_bank_rad``."""
@@ -315,7 +334,7 @@ class ApproachPilot(Pilot):
             )
             theta_ref = _clip(self._vz_i + self.g.kp_flare * err, self.pitch_lo, self.pitch_hi)
             # alpha protection: never pitch the wing into the stall to arrest the sink
-            theta_ref = min(theta_ref, s.theta + self.g.alpha_max_rad - s.alpha)
+            theta_ref = min(theta_ref, self.pitch_ceiling(s))
             self.throttle = self._thr_flare0 * frac * frac  # fade out by touchdown
             phi_ref = 0.0
         self.pitch_to(theta_ref, s.theta, s.q)

@@ -196,7 +196,7 @@ class Plan:
     init: InitialState
     pilot: ap.Pilot
     t_max_s: float  # hard end of the run
-    after_rest_s: float  # the run ends this long after t_rest_s (inf: never early)
+    after_stop_s: float  # the run ends this long after the vehicle stopped (inf: never early)
     preroll_s: float = 0.0  # settle on the ground before t = 0 (not recorded)
     t_throw_s: float = math.nan
     t_release_s: float = math.nan
@@ -224,7 +224,7 @@ def _air_init(
     trim as far as the linear aero facts tell (the pilot's integrators start there too)."""
     af = sess.af
     alpha, de = ap.trim_guess(pilot.g, af.mass_kg, va, af.wing_area_m2)
-    pilot.set_trim(alpha + gamma, de, pilot.g.trim_throttle)
+    pilot.set_trim(alpha + gamma, de, pilot.g.trim_throttle, alpha)
     v_air = (va * math.cos(gamma) * math.cos(course), va * math.cos(gamma) * math.sin(course))
     v = (v_air[0] + wind[0], v_air[1] + wind[1], -va * math.sin(gamma))
     return InitialState(pos[0], pos[1], pos[2], v, 0.0, alpha + gamma, course)
@@ -461,7 +461,7 @@ def _vec(setters: list[Callable[[float], Any]], v: tuple[float, float, float], k
 class _Recording:
     rows: list[list[float]]
     n_contacts: int
-    t_rest_loop_s: float
+    t_stopped_s: float
 
 
 def _fly(
@@ -531,12 +531,14 @@ def _fly(
             cmd.wind_n(wn[i])
             cmd.wind_e(we[i])
         append(row)
-        if on_ground and not pilot.held and _at_rest(st):
+        # The run ends a while after the vehicle has stopped (SPEC 7's rest without the rate
+        # test: a light wing rocking on its contacts in turbulence may never be "at rest").
+        if on_ground and not pilot.held and _stopped(st):
             if math.isnan(rest_since):
                 rest_since = t
             if math.isnan(t_rest) and t - rest_since >= REST_HOLD_S - 1e-9:
                 t_rest = t
-                t_end = min(t_end, t + plan.after_rest_s)
+                t_end = min(t_end, t + plan.after_stop_s)
         else:
             rest_since = math.nan
         if t >= t_end - 1e-9:
@@ -566,14 +568,8 @@ def _observe(row: list[float], st: ap.State, t: float, wow: slice, agl: slice) -
     return st.on_ground
 
 
-def _at_rest(st: ap.State) -> bool:
-    return (
-        st.vn * st.vn + st.ve * st.ve < REST_GROUNDSPEED_M_S**2
-        and abs(st.vd) < REST_VZ_M_S
-        and abs(st.p) < REST_RATE_RAD_S
-        and abs(st.q) < REST_RATE_RAD_S
-        and abs(st.r) < REST_RATE_RAD_S
-    )
+def _stopped(st: ap.State) -> bool:
+    return st.vn * st.vn + st.ve * st.ve < REST_GROUNDSPEED_M_S**2 and abs(st.vd) < REST_VZ_M_S
 
 
 def _rotate_body_to_ned(
@@ -692,6 +688,7 @@ def _build_trace(
         meta={},
     )
     meta = _meta(draw, trace, rate_hz, sub, i_td)
+    meta["t_stopped_s"] = rec.t_stopped_s
     return trace.replace(meta=meta)
 
 

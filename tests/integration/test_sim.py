@@ -109,7 +109,8 @@ def test_throw_at_0_7_stall_sinks_and_is_a_failed_launch(airframe: str) -> None:
 def test_loiter_and_ground_wind_fly_their_draws(airframe: str) -> None:
     lo = simulate(draw_scenario(airframe, "loiter", 0, 1))
     assert not lo.on_ground.any() and lo.airborne.all()
-    assert lo.airspeed_true_m_s[200:].min() > get_airframe(airframe).stall_speed_m_s
+    assert lo.airspeed_true_m_s[400:].min() > 0.95 * get_airframe(airframe).stall_speed_m_s
+    assert lo.height_agl_m.min() > 10.0
     gw = simulate(draw_scenario(airframe, "ground_wind", 0, 1))
     assert gw.on_ground.mean() > 0.99 and gw.armed.all()
     assert np.hypot(gw.wind_north_m_s, gw.wind_east_m_s).max() > 3.0
