@@ -28,7 +28,9 @@ Limits of a replay (deliberate, documented, tested):
 
 from __future__ import annotations
 
+import contextlib
 import importlib
+import io
 import struct
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -320,7 +322,8 @@ def _open(p: Path, allow_truncated: bool, notes: list[str]) -> Any:
     if len(head) < ULOG_HEADER_SIZE or head[:7] != ULOG_MAGIC:
         raise InputFileError(f"{p}: not a PX4 ULog file (no ULog header); pass a .ulg log")
     try:
-        ulog = pyulog.ULog(str(p))
+        with contextlib.redirect_stdout(io.StringIO()):  # pyulog prints its own warnings
+            ulog = pyulog.ULog(str(p))
     except Exception as exc:  # pyulog raises bare exceptions on broken files
         raise InputFileError(f"{p}: cannot parse the ULog ({exc}); the file is corrupt") from exc
     if getattr(ulog, "file_corruption", False):

@@ -1,0 +1,88 @@
+"""``fwland replay``: replay a PX4 ULog through the land detector (a shell over fwland.replay)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from fwland.replay import DEFAULT_TOLERANCE_S, format_report, replay, write_outputs
+
+
+@click.command(name="replay")
+@click.argument("log", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "-o",
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Output directory [default: ./<LOG stem>_replay].",
+)
+@click.option(
+    "--profile",
+    default="auto",
+    show_default=True,
+    help="Detector profile, or 'auto' to pick it from the log's version and parameters.",
+)
+@click.option(
+    "--set",
+    "assignments",
+    multiple=True,
+    metavar="NAME=VALUE",
+    help="Override a parameter taken from the log (repeatable).",
+)
+@click.option(
+    "--grid",
+    "grid_specs",
+    multiple=True,
+    metavar="NAME=START:STOP:STEP|V1,V2",
+    help="What-if axis; writes grid.csv with one row per grid point (repeatable).",
+)
+@click.option(
+    "--tolerance",
+    "tolerance_s",
+    type=float,
+    default=DEFAULT_TOLERANCE_S,
+    show_default=True,
+    help="Max |replay - logged| in s for a transition to count as reproduced.",
+)
+@click.option(
+    "--allow-truncated", is_flag=True, help="Replay the readable part of a truncated log."
+)
+@click.option("--no-plot", is_flag=True, help="Do not write replay.png.")
+def replay_command(
+    log: Path,
+    out_dir: Path | None,
+    profile: str,
+    assignments: tuple[str, ...],
+    grid_specs: tuple[str, ...],
+    tolerance_s: float,
+    allow_truncated: bool,
+    no_plot: bool,
+) -> None:
+    """Replay a PX4 flight log (.ulg) through fwland's land detector.
+
+    Reads the detector's inputs from LOG, steps the detector at the firmware's rate holding
+    each logged topic's last value, uses the log's own LNDFW_* and COM_DISARM_LAND values
+    (unless --set), and prints the reconstructed takeoff/landing times next to the logged
+    ones. Writes detector_inputs.csv (input of `fwland detect`), replay.csv, replay.json,
+    replay.png and, with --grid, grid.csv.
+
+    \b
+    Examples:
+      fwland replay flight.ulg -o replay/
+      fwland replay flight.ulg --set LNDFW_AIRSPD_MAX=6 --grid LNDFW_VEL_XY_MAX=3:6:0.5
+    """
+    result = replay(
+        log,
+        profile=profile,
+        assignments=assignments,
+        grid_specs=grid_specs,
+        tolerance_s=tolerance_s,
+        allow_truncated=allow_truncated,
+    )
+    target = out_dir if out_dir is not None else Path(f"{log.stem}_replay")
+    paths = write_outputs(result, target, plot=not no_plot)
+    click.echo(format_report(result))
+    click.echo("wrote:    " + ", ".join(str(p) for p in paths))

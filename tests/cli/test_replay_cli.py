@@ -1,0 +1,118 @@
+"""``fwland replay`` end to end on the bundled real log, and its error paths (exit 2, one line)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from fwland.cli import cli
+
+REPO = Path(__file__).resolve().parents[2]
+LOG = REPO.parent / "shared" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
+needs_log = pytest.mark.skipif(not LOG.is_file(), reason=f"bundled real log not found at {LOG}")
+
+
+def run(*args: str) -> tuple[int, str, str]:
+    res = CliRunner().invoke(cli, list(args))
+    if res.exception is not None and not isinstance(res.exception, SystemExit):
+        raise res.exception
+    return res.exit_code, res.stdout, res.stderr
+
+
+def assert_one_line_error(code: int, err: str, pattern: str) -> None:
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("fwland: error: ") and pattern in lines[0], lines[0]
+
+
+def test_help_has_an_example() -> None:
+    code, out, _ = run("replay", "--help")
+    assert code == 0
+    assert "fwland replay flight.ulg -o replay/" in out and "--grid" in out
+
+
+@needs_log
+def test_replay_prints_the_comparison_and_writes_all_files(tmp_path: Path) -> None:
+    code, out, err = run("replay", str(LOG), "-o", str(tmp_path / "r"))
+    assert code == 0, err
+    assert "profile:  px4-1.11" in out and "v1.11.3" in out
+    assert "LNDFW_VEL_Z_MAX=3 (log)" in out
+    takeoff = next(line for line in out.splitlines() if line.strip().startswith("takeoff"))
+    assert "52.485" in takeoff and " ok " in takeoff
+    assert "result:   agrees: 1/1 logged transitions reproduced within 0.3 s, 0 extra" in out
+    names = sorted(p.name for p in (tmp_path / "r").iterdir())
+    assert names == ["detector_inputs.csv", "replay.csv", "replay.json", "replay.png"]
+    assert (tmp_path / "r" / "replay.png").read_bytes()[:4] == b"\x89PNG"
+    doc = json.loads((tmp_path / "r" / "replay.json").read_text())
+    assert doc["agrees"] is True and doc["params"]["LNDFW_VEL_Z_MAX"]["origin"] == "log"
+
+
+@needs_log
+def test_replay_grid_writes_one_row_per_point(tmp_path: Path) -> None:
+    code, out, err = run(
+        "replay", str(LOG), "-o", str(tmp_path), "--no-plot",
+        "--set", "LNDFW_AIRSPD_MAX=7", "--grid", "LNDFW_VEL_XY_MAX=4:6:1",
+    )  # fmt: skip
+    assert code == 0, err
+    assert "LNDFW_AIRSPD_MAX=7 (--set)" in out
+    lines = (tmp_path / "grid.csv").read_text().splitlines()
+    assert lines[0].startswith("LNDFW_VEL_XY_MAX,takeoffs_s,landings_s,first_takeoff_s")
+    assert [ln.split(",")[0] for ln in lines[1:]] == ["4", "5", "6"]
+
+
+@needs_log
+def test_detector_inputs_csv_is_readable_by_fwland_detect(tmp_path: Path) -> None:
+    code, _, err = run("replay", str(LOG), "-o", str(tmp_path), "--no-plot")
+    assert code == 0, err
+    code, _, err = run(
+        "detect", str(tmp_path / "detector_inputs.csv"), "--profile", "px4-1.11",
+        "--set", "LNDFW_VEL_Z_MAX=3", "-o", str(tmp_path / "detect.csv"),
+    )  # fmt: skip
+    assert code == 0, err
+    rows = (tmp_path / "detect.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    landed = [int(float(r.split(",")[header.index("landed")])) for r in rows[1:]]
+    flips = [i for i in range(1, len(landed)) if landed[i] != landed[i - 1]]
+    assert len(flips) == 1 and abs(float(rows[1 + flips[0]].split(",")[0]) - 52.485) <= 0.3
+
+
+@needs_log
+def test_truncated_log_is_one_line_exit_2(tmp_path: Path) -> None:
+    cut = tmp_path / "cut.ulg"
+    cut.write_bytes(LOG.read_bytes()[:700_001])
+    code, _, err = run("replay", str(cut), "-o", str(tmp_path / "out"))
+    assert_one_line_error(code, err, "truncated")
+    assert not (tmp_path / "out").exists()
+    code, out, err = run("replay", str(cut), "-o", str(tmp_path / "out"), "--allow-truncated",
+                         "--no-plot")  # fmt: skip
+    assert code == 0, err
+    assert "note:     " in out and "truncated" in out
+
+
+@needs_log
+def test_corrupt_log_is_one_line_exit_2(tmp_path: Path) -> None:
+    raw = bytearray(LOG.read_bytes())
+    raw[600_000:602_000] = b"\xab" * 2000
+    bad = tmp_path / "bad.ulg"
+    bad.write_bytes(bytes(raw))
+    code, _, err = run("replay", str(bad), "-o", str(tmp_path / "out"))
+    assert_one_line_error(code, err, "corrupt")
+
+
+def test_not_a_ulog_and_missing_file_are_one_line_exit_2(tmp_path: Path) -> None:
+    txt = tmp_path / "flight.ulg"
+    txt.write_text("not a log\n")
+    assert_one_line_error(*run("replay", str(txt))[::2], "not a PX4 ULog file")
+    assert_one_line_error(*run("replay", str(tmp_path / "nope.ulg"))[::2], "no such log file")
+
+
+@needs_log
+def test_bad_set_and_profile_are_one_line_exit_2(tmp_path: Path) -> None:
+    code, _, err = run("replay", str(LOG), "-o", str(tmp_path), "--set", "LNDFW_AIRSPD_MAX=99")
+    assert_one_line_error(code, err, "LNDFW_AIRSPD_MAX")
+    code, _, err = run("replay", str(LOG), "-o", str(tmp_path), "--profile", "px4-2.0")
+    assert_one_line_error(code, err, "valid profiles")
