@@ -231,3 +231,16 @@ def test_delay_statistics_use_only_runs_with_a_touchdown() -> None:
     assert tab["landing_delay_rest_median_s"][0] == pytest.approx(0.0)
     both = Aggregator.combined([agg, agg]).table()
     assert both["runs_n"][0] == 4 and both["landing_delay_max_s"][0] == pytest.approx(2.0)
+
+
+def test_metrics_is_pure_core() -> None:
+    """fwland.metrics imports no jsbsim, click, matplotlib or tqdm (DESIGN: pure core)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, fwland.metrics\n"
+        "print(','.join(m for m in ('jsbsim', 'click', 'matplotlib', 'tqdm') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
