@@ -69,3 +69,18 @@ def test_missing_dask_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "distributed", None)
     with pytest.raises(FwlandError, match=r'pip install "fwland\[dask\]"'):
         DaskExecutor(jobs=1)
+
+
+def test_an_existing_scheduler_by_address(dask_ex: DaskExecutor) -> None:
+    list(dask_ex.imap_unordered(square, [1]))  # its cluster is up
+    address = dask_ex._cluster.scheduler_address  # stands in for a remote `dask scheduler`
+    with DaskExecutor(scheduler=address) as ex:
+        assert dict(ex.imap_unordered(fail_on_three, range(5))) == {
+            0: 0,
+            1: 1,
+            2: 4,
+            3: TaskFailure("exception", "ValueError: bad draw 3 second line"),
+            4: 16,
+        }
+        assert ex.jobs == 2  # the cluster's size, not --jobs
+    assert dict(dask_ex.imap_unordered(square, [3])) == {3: 9}  # the cluster is left running
