@@ -37,6 +37,7 @@ from fwland.sweep import evaluate_trace
 THROW_FACTORS = (0.4, 0.6, 0.8, 1.0, 1.2, 1.4)
 HANDLING_MODES = ("carrying", "tilting", "run_up")
 INTENSITIES = (0.0, 0.25, 0.5, 0.75, 1.0)
+PLOT_VELI = (2.0, 4.0, 6.0, 8.0, 14.0, 22.0, 30.0)  # the CSV has every value
 COLUMNS = (
     "airframe",
     "experiment",
@@ -54,11 +55,11 @@ COLUMNS = (
 
 
 def veli_axis(profile: str) -> tuple[float, ...]:
-    """LNDFW_VELI_MAX values from the PX4 minimum to 14 m/s^2 (within the profile's range)."""
+    """LNDFW_VELI_MAX values from the PX4 minimum to 30 m/s^2 in steps of 2 (within PX4 range)."""
     from fwland.params import canonical_name
 
     spec = param_specs(profile)[canonical_name("LNDFW_VELI_MAX", profile)]
-    hi = min(14.0, float(spec.max))
+    hi = min(30.0, float(spec.max))
     return tuple(float(v) for v in np.arange(float(spec.min), hi + 1e-9, 2.0))
 
 
@@ -132,9 +133,10 @@ def plot(rows: list[dict[str, str]], path: Path) -> None:
     fig, axes = plt.subplots(2, len(airframes), figsize=(5.5 * len(airframes), 8), squeeze=False)
     for j, af in enumerate(airframes):
         mine = [r for r in rows if r["airframe"] == af]
-        veli = sorted({float(r["LNDFW_VELI_MAX"]) for r in mine})
+        veli = [v for v in sorted({float(r["LNDFW_VELI_MAX"]) for r in mine}) if v in PLOT_VELI]
+        colours = plt.cm.viridis(np.linspace(0, 0.9, len(veli)))
         ax = axes[0][j]
-        for v in veli:
+        for v, c in zip(veli, colours, strict=True):
             pts = [
                 (float(r["release_speed_factor"]), float(r["takeoff_delay_s"]))
                 for r in mine
@@ -143,7 +145,7 @@ def plot(rows: list[dict[str, str]], path: Path) -> None:
                 and r["failed_launch"] == "0"
             ]
             if pts:
-                ax.plot(*zip(*pts, strict=True), "o-", label=f"VELI_MAX {v:g}")
+                ax.plot(*zip(*pts, strict=True), "o-", color=c, label=f"VELI_MAX {v:g}")
         ax.axhline(1.0, color="grey", ls=":", lw=1)
         ax.set(
             title=f"{af}: takeoff delay vs throw",
@@ -152,7 +154,7 @@ def plot(rows: list[dict[str, str]], path: Path) -> None:
         )
         ax.legend(fontsize=7)
         ax = axes[1][j]
-        for v in veli:
+        for v, c in zip(veli, colours, strict=True):
             xs = sorted(
                 {float(r["handling_intensity"]) for r in mine if r["experiment"] == "handling"}
             )
@@ -168,7 +170,7 @@ def plot(rows: list[dict[str, str]], path: Path) -> None:
                 )
                 for x in xs
             ]
-            ax.plot(xs, frac, "o-", label=f"VELI_MAX {v:g}")
+            ax.plot(xs, frac, "o-", color=c, label=f"VELI_MAX {v:g}")
         ax.set(
             title=f"{af}: premature takeoff in hand",
             xlabel="handling intensity (0..1)",
