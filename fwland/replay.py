@@ -15,7 +15,7 @@ each input up to one logging interval late (and the cycle phase is unknown to on
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -208,9 +208,12 @@ def replay(
     rows: tuple[dict[str, Any], ...] = ()
     if grid:
         points = fixedwing.grid_points(params, grid)
-        rows = grid_rows(
-            fixedwing.run_grid(inputs, points), grid, logged, log.reference, tolerance_s
-        )
+        gout = fixedwing.run_grid(inputs, points)
+
+        def cause(i: int, point: ParamSet) -> str:  # filters before the first takeoff are shared
+            return "+".join(k for k, c in exceeded(out, inputs, point, prof).items() if c[i])
+
+        rows = grid_rows(gout, grid, logged, log.reference, tolerance_s, cause)
     notes = (*log.meta.notes, *pnotes, *_launch_notes(log, prof, params))
     return ReplayResult(
         log, prof, reason, params, origins, inputs, out, trs, matches, tolerance_s, logged,
@@ -338,13 +341,16 @@ def grid_rows(
     logged: npt.NDArray[np.float64],
     ref: ulog.LogReference,
     tol_s: float = DEFAULT_TOLERANCE_S,
+    cause: Callable[[int, ParamSet], str] | None = None,
 ) -> tuple[dict[str, Any], ...]:
     """One summary row per grid point (issue 7 item 3).
 
     Columns: the grid axes, ``takeoffs_s`` / ``landings_s`` (";"-joined times), ``first_takeoff_s``
     and its difference from the log's first takeoff, ``false_landed_n`` / ``false_landed_s`` /
     ``false_landed_intervals`` (see :func:`false_landed_intervals`), ``disarm_s`` (first
-    auto-disarm) and ``disarm_in_air`` (a disarm while the log says flying).
+    auto-disarm) and ``disarm_in_air`` (a disarm while the log says flying). With ``cause``
+    (cycle index, point -> text), ``takeoff_cause`` names the filter(s) that made the first
+    takeoff: its input's logging rate bounds how well that time is known.
     """
     t = np.asarray(gout.t_s)
     logged_takeoffs = [tr.t_s for tr in ref.transitions if not tr.landed]
@@ -362,9 +368,12 @@ def grid_rows(
             takeoffs_s=";".join(f"{x:.3f}" for x in takeoffs),
             landings_s=";".join(f"{tr.t_s:.3f}" for tr in trs if tr.landed),
             first_takeoff_s=first,
+            takeoff_cause=cause(int(np.searchsorted(t, first)), point)
+            if cause and takeoffs
+            else "",
             takeoff_diff_s=first - logged_takeoffs[0] if logged_takeoffs else math.nan,
             false_landed_n=len(false_iv),
-            false_landed_s=sum(b - a for a, b in false_iv),
+            false_landed_s=float(sum(b - a for a, b in false_iv)),
             false_landed_intervals=";".join(f"{a:.3f}-{b:.3f}" for a, b in false_iv),
             disarm_s=float(t[disarm_idx[0]]) if disarm_idx.size else math.nan,
             disarm_in_air=int(bool(disarm_idx.size) and bool(np.any(logged[disarm_idx] == 0.0))),
@@ -428,6 +437,8 @@ def format_report(res: ReplayResult) -> str:
     if not res.matches:
         lines.append("  (no transitions logged or reconstructed)")
     lines.append(_disarm_line(res))
+    if res.grid_rows:
+        lines.append(_grid_line(res.grid_rows))
     n_ok = sum(1 for mt in res.matches if mt.ok and mt.logged_s is not None)
     n_log = len(res.log.reference.transitions)
     n_extra = sum(1 for mt in res.matches if mt.cause.startswith("extra"))
@@ -448,6 +459,17 @@ def _disarm_line(res: ReplayResult) -> str:
         return ", ".join(f"{x:.3f} s" for x in xs) or "none"
 
     return f"disarm:   replay auto-disarm {fmt(fired)}; logged disarm {fmt(logged)}"
+
+
+def _grid_line(rows: Sequence[Mapping[str, Any]]) -> str:
+    firsts = [r["first_takeoff_s"] for r in rows if math.isfinite(r["first_takeoff_s"])]
+    span = f"{min(firsts):.3f}-{max(firsts):.3f} s" if firsts else "none"
+    n_false = sum(1 for r in rows if r["false_landed_n"])
+    n_air = sum(1 for r in rows if r["disarm_in_air"])
+    return (
+        f"what-if:  {len(rows)} grid points (grid.csv): first takeoff {span}, {n_false} with "
+        f"false landings in flight, {n_air} with an in-air disarm"
+    )
 
 
 def _num(x: float | None, digits: int, signed: bool = False) -> str:
@@ -513,12 +535,13 @@ def _csv_text_columns(cols: Mapping[str, Any]) -> str:
 
 
 def _csv_text_rows(rows: Sequence[Mapping[str, Any]]) -> str:
-    def cell(v: Any) -> str:
+    def cell(name: str, v: Any) -> str:
         if isinstance(v, float):
-            return "nan" if not math.isfinite(v) else format(v, ".6g")
+            spec = ".6f" if name.endswith("_s") else ".6g"  # times to the microsecond
+            return "nan" if not math.isfinite(v) else format(v, spec)
         return str(v)
 
-    lines = [",".join(rows[0])] + [",".join(cell(v) for v in r.values()) for r in rows]
+    lines = [",".join(rows[0])] + [",".join(cell(k, v) for k, v in r.items()) for r in rows]
     return "\n".join(lines) + "\n"
 
 

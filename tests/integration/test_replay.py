@@ -81,6 +81,12 @@ def test_set_override_and_what_if_grid() -> None:
     assert firsts == sorted(firsts) and abs(rows[1]["takeoff_diff_s"]) <= 0.3
     assert all(r["false_landed_n"] == 0 and math.isnan(r["disarm_s"]) for r in rows)
     assert rows[2]["first_takeoff_s"] == pytest.approx(m.replay_s)
+    assert [r["takeoff_cause"] for r in rows] == ["F_xy"] * 3
+    assert "what-if:  3 grid points (grid.csv): first takeoff 51.876-53.206 s, 0 with" in (
+        replay.format_report(res)
+    )
+    early = replay.replay(LOG, grid_specs=["LNDFW_AIRSPD_MAX=6"]).grid_rows[0]
+    assert early["takeoff_cause"] == "F_as"  # held 1 Hz airspeed: known to ~1 s only
 
 
 @needs_log

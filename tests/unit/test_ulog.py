@@ -217,3 +217,16 @@ def test_launch_detection_status_drives_launch_waiting() -> None:
     inp = ulog.resample(topics(launch=launch), 100.0)
     assert inp.launch_waiting[inp.t_s < 2.0].all() and not inp.launch_waiting[inp.t_s >= 2.0].any()
     assert not ulog.resample(topics(), 100.0).launch_waiting.any()
+
+
+def test_importing_ulog_and_replay_loads_neither_pyulog_nor_matplotlib() -> None:
+    """pyulog and matplotlib are optional extras, imported only when a log is read / plotted."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, fwland.ulog, fwland.replay, fwland.cli.replay_cmd\n"
+        "print(','.join(m for m in ('pyulog', 'matplotlib') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
