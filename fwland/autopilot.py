@@ -380,6 +380,8 @@ class HandLaunchPilot(Pilot):
         self.held = True
         self.released = False
         self.failed = False
+        self.t_throw_flown_s = math.nan  # the control steps at which the forces switched
+        self.t_release_flown_s = math.nan
         self._walk_v = 0.0
         self._walk_x = 0.0
         self._cos_h, self._sin_h = math.cos(plan.heading_rad), math.sin(plan.heading_rad)
@@ -474,6 +476,8 @@ class HandLaunchPilot(Pilot):
             self._wrist(s, True)
             return
         if t < p.t_throw_s + p.throw_duration_s:
+            if self.phase != "throw":
+                self.t_throw_flown_s = t
             self.phase = "throw"
             self.hold_n = (0.0, 0.0, -p.mass_kg * G_M_S2)
             self.throw_n = p.mass_kg * p.throw_accel_m_s2
@@ -481,6 +485,7 @@ class HandLaunchPilot(Pilot):
             return
         if not self.released:
             self.released = True
+            self.t_release_flown_s = t
             self.held = False
             self.hold_n = (0.0, 0.0, 0.0)
             self.hold_moment_nm = (0.0, 0.0, 0.0)

@@ -61,6 +61,9 @@ LAUNCH_ACCEL_TIME_S = 0.05
 #: touchdown sink 0.455 m/s at 400 Hz, 0.411 at 600 Hz, 0.411 at 800 Hz (converged), and
 #: sim/bare-run wall-time ratio 1.70, 1.47, 1.39: 600 Hz is converged and meets <= 1.5.
 MIN_PHYSICS_HZ = 600.0
+#: The pilot runs on every CONTROL_DIVIDER-th sample (100 Hz at the default 200 Hz): PX4's
+#: fixed-wing controllers run at 50-250 Hz, and it halves the Python cost per JSBSim step.
+CONTROL_DIVIDER = 2
 #: Blow-up guard: any state outside these bounds means the integration diverged.
 MAX_SPEED_M_S = 150.0
 MAX_HEIGHT_M = 5000.0
@@ -504,45 +507,48 @@ def _fly(
     sess.fdm.resume_integration()
     update = pilot.update
     append = rows.append
+    max_h_ft, max_v_fps = MAX_HEIGHT_M / FT_M, MAX_SPEED_M_S / FT_M
     for i in range(len(gust)):
         row = [g() for g in getters]
+        append(row)
         t = i * dt
-        # _observe() inlined: this loop is the simulator's Python cost per sample.
-        st.t_s = t
-        st.north_m = row[0] * R_MERIDIAN_M
-        st.east_m = row[1] * R_PRIME_M
-        st.h_m = h = row[2] * FT_M
-        st.h_lc_m = min(row[agl]) * FT_M
-        st.va = va = row[3] * FT_M
-        st.vn, st.ve, st.vd = row[7] * FT_M, row[8] * FT_M, row[9] * FT_M
-        st.p, st.q, st.r, st.phi, st.theta, st.psi = row[16:22]
-        st.alpha = row[4]
-        st.on_ground = on_ground = max(row[wow]) > 0.0
-        if not (-5.0 < h < MAX_HEIGHT_M and va < MAX_SPEED_M_S):
+        if not (-16.0 < row[2] < max_h_ft and row[3] < max_v_fps):  # NaN fails too
             raise SimulationDiverged(
-                f"{sess.af.name}: state blew up at t = {t:.3f} s (height {h} m, airspeed {va} m/s)"
+                f"{sess.af.name}: state blew up at t = {t:.3f} s "
+                f"(height {row[2] * FT_M} m, airspeed {row[3] * FT_M} m/s)"
             )
-        update(st)
-        cmd.write(pilot)
-        if hand_live:
-            cmd.write_hand(pilot)
-            hand_live = pilot.held
+        if i % CONTROL_DIVIDER == 0:
+            # _observe() inlined: this is the simulator's Python cost per control step.
+            st.t_s = t
+            st.north_m = row[0] * R_MERIDIAN_M
+            st.east_m = row[1] * R_PRIME_M
+            st.h_m = row[2] * FT_M
+            st.h_lc_m = min(row[agl]) * FT_M
+            st.va = row[3] * FT_M
+            st.vn, st.ve, st.vd = row[7] * FT_M, row[8] * FT_M, row[9] * FT_M
+            st.p, st.q, st.r, st.phi, st.theta, st.psi = row[16:22]
+            st.alpha = row[4]
+            st.on_ground = on_ground = max(row[wow]) > 0.0
+            update(st)
+            cmd.write(pilot)
+            if hand_live:
+                cmd.write_hand(pilot)
+                hand_live = pilot.held
+            # The run ends a while after the vehicle has stopped (SPEC 7's rest without the
+            # rate test: a light wing rocking on its contacts in turbulence may never rest).
+            if on_ground and not pilot.held and _stopped(st):
+                if math.isnan(rest_since):
+                    rest_since = t
+                if math.isnan(t_rest) and t - rest_since >= REST_HOLD_S - 1e-9:
+                    t_rest = t
+                    t_end = min(t_end, t + plan.after_stop_s)
+            else:
+                rest_since = math.nan
+            if t >= t_end - 1e-9:
+                break
         if gusty:
             cmd.wind_n(wn[i])
             cmd.wind_e(we[i])
-        append(row)
-        # The run ends a while after the vehicle has stopped (SPEC 7's rest without the rate
-        # test: a light wing rocking on its contacts in turbulence may never be "at rest").
-        if on_ground and not pilot.held and _stopped(st):
-            if math.isnan(rest_since):
-                rest_since = t
-            if math.isnan(t_rest) and t - rest_since >= REST_HOLD_S - 1e-9:
-                t_rest = t
-                t_end = min(t_end, t + plan.after_stop_s)
-        else:
-            rest_since = math.nan
-        if t >= t_end - 1e-9:
-            break
         for _ in range(sub):
             run()
         if time.perf_counter() > deadline:
@@ -602,6 +608,14 @@ def first_rest_s(t: np.ndarray, rest: np.ndarray, hold_s: float = REST_HOLD_S) -
     return math.nan
 
 
+def _hand_times(plan: Plan) -> tuple[float, float]:
+    """Throw and release times as flown (the control step at which the forces switched)."""
+    p = plan.pilot
+    if isinstance(p, ap.HandLaunchPilot):
+        return p.t_throw_flown_s, p.t_release_flown_s
+    return math.nan, math.nan
+
+
 def _first_after(mask: np.ndarray, after: np.ndarray) -> int:
     """Index of the first True of ``mask`` that has a True of ``after`` before it, else -1."""
     seen = np.cumsum(after) > 0
@@ -628,7 +642,8 @@ def _build_trace(
     a_ned = _rotate_body_to_ned(fb, phi, theta, psi)
     a_ned[:, 2] += g_m_s2
     on_ground = data[:, _N_STATE : _N_STATE + k].max(axis=1) > 0.0
-    held = t < plan.t_release_s if math.isfinite(plan.t_release_s) else np.zeros(n, bool)
+    t_throw, t_release = _hand_times(plan)
+    held = t < t_release if math.isfinite(t_release) else np.zeros(n, bool)
     airborne = ~on_ground & ~held
     v = data[:, 7:10] * FT_M
     rates = data[:, 16:19]
@@ -682,8 +697,8 @@ def _build_trace(
         **fields,
         t_touchdown_s=float(t[i_td]) if i_td >= 0 else math.nan,
         t_rest_s=first_rest_s(t, rest),
-        t_throw_s=plan.t_throw_s,
-        t_release_s=plan.t_release_s,
+        t_throw_s=t_throw,
+        t_release_s=t_release,
         failed_launch=failed,
         meta={},
     )
@@ -761,7 +776,7 @@ def simulate(
     key = (draw.seed, draw.airframe, draw.scenario, draw.draw_index, "jsbsim")
     sess = Session(af, dt / sub, seeding.int_seed(*key))
     wind0 = mean_wind_ned_m_s(draw)
-    plan = _PLANNERS[draw.scenario](sess, draw, dt, wind0)
+    plan = _PLANNERS[draw.scenario](sess, draw, dt * CONTROL_DIVIDER, wind0)
     plan.pilot.va_min_m_s = 1.1 * af.stall_speed_m_s
     _initialise(sess, plan.init)
     _set_environment(sess, draw, wind0)

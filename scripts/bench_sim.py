@@ -45,19 +45,20 @@ def bare_run_s(airframe: str, steps: int, dt_s: float) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--airframe", default="skywalker_x8")
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args()
     jsbsim.FGJSBBase().debug_lvl = 0
     draw = nominal_draw(args.airframe, "approach")
-    best_sim, trace = math.inf, None
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        trace = sim.simulate(draw)
-        best_sim = min(best_sim, time.perf_counter() - t0)
-    assert trace is not None
+    trace = sim.simulate(draw)  # warm-up, and the step count
     phys_hz = float(trace.meta["physics_rate_hz"])
     steps = round((trace.n - 1) * phys_hz / float(trace.meta["rate_hz"]))
-    best_bare = min(bare_run_s(args.airframe, steps, 1.0 / phys_hz) for _ in range(args.repeat))
+    # Interleaved so that load from other processes hits both alike; best of each.
+    best_sim, best_bare = math.inf, math.inf
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        sim.simulate(draw)
+        best_sim = min(best_sim, time.perf_counter() - t0)
+        best_bare = min(best_bare, bare_run_s(args.airframe, steps, 1.0 / phys_hz))
     sim_s = float(trace.t_s[-1])
     print(f"airframe: {args.airframe}")
     print(f"simulated_s: {sim_s:.2f}")

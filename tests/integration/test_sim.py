@@ -80,7 +80,7 @@ def test_nominal_throw_climbs_above_15_m_within_15_s_without_stalling(airframe: 
     assert tr.airspeed_true_m_s[flying].min() > af.stall_speed_m_s
     assert np.degrees(tr.alpha_rad[flying]).max() < 12.0
     assert tr.held[~flying].all() and not tr.held[flying].any()
-    assert tr.t_throw_s == pytest.approx(tr.t_release_s - 0.3)
+    assert tr.t_throw_s == pytest.approx(tr.t_release_s - 0.3, abs=0.011)
 
 
 @pytest.mark.parametrize("airframe", HAND)
