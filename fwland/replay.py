@@ -52,7 +52,7 @@ class ParamOrigin:
 
     name: str
     value: float
-    origin: str  # "log", "--set", "profile default"
+    origin: str  # "log", "--set" or "default" (the profile's)
 
 
 @dataclass(frozen=True)
@@ -112,7 +112,10 @@ def choose_profile(meta: ulog.LogMeta, requested: str = "auto") -> tuple[Profile
     v, params = meta.px4_version, meta.params
     vtext = meta.version_text
     if "LNDFW_TRIG_TIME" in params:
-        return get_profile("px4-1.18"), f"{vtext}, has LNDFW_TRIG_TIME (v1.14 or later)"
+        why = f"{vtext}, has LNDFW_TRIG_TIME (v1.14 or later)"
+        if v is not None and v < (1, 18):
+            why += "; px4-1.18 is the closest profile"
+        return get_profile("px4-1.18"), why
     if "LNDFW_VELI_MAX" in params:
         return get_profile("px4-1.8"), f"{vtext}, has LNDFW_VELI_MAX (v1.8 era)"
     if "LNDFW_XYACC_MAX" in params:
@@ -194,6 +197,10 @@ def replay(
         raise FwlandError(f"--tolerance must be > 0 s, got {tolerance_s!r}")
     log = ulog.read_ulog(path, allow_truncated=allow_truncated)
     prof, reason = choose_profile(log.meta, profile)
+    auto, auto_reason = choose_profile(log.meta)
+    mismatch = (
+        () if auto.name == prof.name else (f"the log looks like {auto.name} ({auto_reason})",)
+    )
     overrides = parse_assignments(list(assignments), prof.name)
     params, origins, pnotes = log_params(log.meta, prof, overrides)
     inputs = ulog.resample(
@@ -214,7 +221,7 @@ def replay(
             return "+".join(k for k, c in exceeded(out, inputs, point, prof).items() if c[i])
 
         rows = grid_rows(gout, grid, logged, log.reference, tolerance_s, cause)
-    notes = (*log.meta.notes, *pnotes, *_launch_notes(log, prof, params))
+    notes = (*log.meta.notes, *mismatch, *pnotes, *_launch_notes(log, prof, params))
     return ReplayResult(
         log, prof, reason, params, origins, inputs, out, trs, matches, tolerance_s, logged,
         grid, rows, notes,
@@ -414,11 +421,13 @@ def format_report(res: ReplayResult) -> str:
     """The printed summary: log, profile, parameters, inputs, notes, transition comparison."""
     m, tp = res.log.meta, res.log.topics
     used = [t for t in (tp.lpos, tp.airspeed, tp.accel, tp.gyro, tp.armed) if t is not None]
+    launch_on = bool(res.params.get("FW_LAUN_DETCN_ON", 0.0))
+    shown = [p for p in res.param_origins if launch_on or not p.name.startswith("FW_LAUN_")]
     lines = [
         f"log:      {Path(m.path).name}: PX4 {m.version_text} on {m.hardware}, {m.vehicle_type}, "
         f"{m.duration_s:.1f} s",
         f"profile:  {res.profile.name} ({res.profile_reason}), {res.profile.rate_hz:g} Hz",
-        "params:   " + ", ".join(f"{p.name}={p.value:g} ({p.origin})" for p in res.param_origins),
+        "params:   " + ", ".join(f"{p.name}={p.value:g} ({p.origin})" for p in shown),
         "inputs:   "
         + ", ".join(f"{t.source} {t.rate_hz:.3g} Hz" for t in used)
         + f"; held at {res.profile.rate_hz:g} Hz, {res.inputs.n} cycles",

@@ -205,3 +205,13 @@ def test_choose_profile_from_version_and_parameters() -> None:
     assert prof.name == "px4-1.8" and "--profile" in why
     with pytest.raises(FwlandError, match="valid profiles"):
         replay.choose_profile(meta(None), "px4-9")
+
+
+@needs_log
+def test_explicit_profile_is_used_and_the_mismatch_noted() -> None:
+    res = replay.replay(LOG, profile="px4-1.18")
+    assert res.profile.name == "px4-1.18"
+    assert any(n.startswith("the log looks like px4-1.11") for n in res.notes)
+    # airspeed is valid (physical sensor, fresh) throughout, so the 0.7 factor never applies
+    # and px4-1.18 reaches the same takeoff on this log
+    assert res.agrees and res.matches[0].diff_s == pytest.approx(0.061, abs=0.002)
