@@ -12,7 +12,7 @@ import pytest
 
 from fwland.airframes import AIRFRAMES, get_airframe
 from fwland.scenarios import draw_scenario, nominal_draw
-from fwland.sim import SimulationTimeout, first_rest_s, simulate
+from fwland.sim import SimulationDiverged, SimulationTimeout, first_rest_s, simulate
 from fwland.trace import Trace
 
 pytestmark = pytest.mark.jsbsim
@@ -143,3 +143,17 @@ def test_first_rest_needs_half_a_second() -> None:
     rest = (t > 0.5) & (t < 0.9) | (t > 1.0)
     assert first_rest_s(t, rest) == pytest.approx(1.51)
     assert math.isnan(first_rest_s(t, np.zeros_like(rest)))
+
+
+def test_a_blown_up_state_raises_simulation_diverged() -> None:
+    with pytest.raises(SimulationDiverged, match=r"blew up at t = 0\.000 s"):
+        simulate(nominal_draw("zagi", "loiter", start_height_m=6000.0))
+
+
+@pytest.mark.parametrize("airframe", sorted(AIRFRAMES))
+def test_contact_loads_carry_the_weight_at_rest(airframe: str) -> None:
+    tr = _nominal(airframe, "approach")
+    assert tr.contact_names == get_airframe(airframe).contact_names
+    at_rest = tr.t_s >= tr.t_rest_s
+    total = tr.contact_load_n[at_rest].sum(axis=1)
+    assert total == pytest.approx(get_airframe(airframe).mass_kg * 9.78, rel=0.02)
