@@ -53,11 +53,12 @@ RUN_KEY_COLUMNS = ("airframe", "scenario", "draw_index", "airspeed_path", "point
 RUN_STATUS_COLUMNS = ("status", "failure_reason", *RUN_FLAGS)
 #: Per-run metrics written as integers (counts and flags).
 INTEGER_METRICS = BOOL_METRICS | COUNT_METRICS
-#: Heat maps: (aggregate column, title, colour-bar label).
-HEATMAPS: tuple[tuple[str, str, str], ...] = (
-    ("landing_delay_p95_s", "p95 landing delay", "s"),
-    ("false_landed_rate", "false-landed rate (runs)", "fraction of runs"),
-    ("takeoff_delay_p95_s", "p95 takeoff delay after release", "s"),
+#: Heat maps: (aggregate column, scenario table it is read from, title, colour-bar label);
+#: the landing delay comes from the approach runs (as in the recommendation), if swept.
+HEATMAPS: tuple[tuple[str, str, str, str], ...] = (
+    ("landing_delay_p95_s", "approach", "p95 landing delay (approach runs)", "s"),
+    ("false_landed_rate", "all", "false-landed rate (all runs)", "fraction of runs"),
+    ("takeoff_delay_p95_s", "all", "p95 takeoff delay after release", "s"),
 )
 
 
@@ -432,24 +433,29 @@ def _recommend_path(plan: Any, tables: Mapping[str, Mapping[str, Any]]) -> Recom
 
 
 def _write_heatmaps(
-    plan: Any, airframe: str, path_name: str, table: Mapping[str, Any], rec_index: int
+    plan: Any,
+    airframe: str,
+    path_name: str,
+    tables: Mapping[str, Mapping[str, Any]],
+    rec_index: int,
 ) -> list[Path]:
+    """The HEATMAPS of one airframe and airspeed path (two swept parameters only)."""
     if len(plan.grid_names) != 2:
         return []
     n = plan.n_grid
     out = []
-    for col, title, label in HEATMAPS:
-        z = np.asarray(table[col], dtype=float)[:n]
+    for col, source, title, label in HEATMAPS:
+        z = np.asarray(tables.get(source, tables["all"])[col], dtype=float)[:n]
         if not np.isfinite(z).any():
             continue  # e.g. takeoff delay of an airframe without hand launches
         z = np.where(np.isinf(z), np.nan, z)
+        head = f"{airframe} ({path_name} airspeed, {plan.config.profile}): {title}"
+        if col.endswith("_s"):
+            head += "\nblank = missed detections (infinite)"
         target = plan.output_dir / f"{airframe}_{path_name}_{col}.png"
         write_heatmap(
             target,
-            f"{airframe} ({path_name} airspeed, {plan.config.profile}): {title}\n"
-            "blank = missed detections (infinite)"
-            if col.endswith("_s")
-            else f"{airframe} ({path_name} airspeed, {plan.config.profile}): {title}",
+            head,
             label,
             plan.grid_names,
             plan.grid_axes,
@@ -503,7 +509,7 @@ def _write_airframe(
                 ):
                     table.row(row)
             rec = recs[p] = _recommend_path(plan, tables)
-            files += _write_heatmaps(plan, airframe, p, tables["all"], rec.index)
+            files += _write_heatmaps(plan, airframe, p, tables, rec.index)
             summaries.append(
                 {
                     "airframe": airframe,
