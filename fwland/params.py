@@ -255,6 +255,15 @@ def make_params(
     return ParamSet(profile, dict(overrides or {}))
 
 
+def merge_values(profile: str, *layers: Mapping[str, float]) -> dict[str, float]:
+    """Merge value layers (file, then ``--set``...) by canonical name; later layers win."""
+    out: dict[str, float] = {}
+    for layer in layers:
+        for name, value in layer.items():
+            out[canonical_name(name, profile)] = float(value)
+    return out
+
+
 def _split_assignment(item: str, what: str, example: str) -> tuple[str, str]:
     name, sep, value = item.partition("=")
     if not sep or not name.strip() or not value.strip():
@@ -516,3 +525,24 @@ def write_params_file(
         os.replace(tmp, target)
     except OSError as exc:
         raise InputFileError(f"cannot write parameter file {target}: {exc}") from None
+
+
+def format_table(params: ParamSet) -> str:
+    """The ``fwland params`` table: name, value, default, range, unit, description."""
+    profile = params.profile_data
+    rows = [("name", "value", "default", "range", "description")]
+    for name, spec in param_specs(params.profile).items():
+        shown = name + (f" (alias {', '.join(spec.aliases)})" if spec.aliases else "")
+        rows.append((shown, _fmt(params[name]), _fmt(spec.default), spec.range_text(), spec.doc))
+    widths = [max(len(r[i]) for r in rows) for i in range(4)]
+    lines = [
+        f"profile {profile.name}: PX4 {profile.px4_release}, {profile.rate_hz:g} Hz; "
+        f"{profile.notes}"
+    ]
+    if profile.fixed_trig_time_s is not None:
+        lines.append(f"landed trigger time fixed at {profile.fixed_trig_time_s:g} s")
+    for r in rows:
+        lines.append(
+            "  ".join(c.ljust(w) for c, w in zip(r[:4], widths, strict=True)) + "  " + r[4]
+        )
+    return "\n".join(lines)

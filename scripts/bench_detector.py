@@ -29,7 +29,7 @@ DURATION_S = 600.0
 def synthetic_trace(duration_s: float = DURATION_S, rate_hz: float = RATE_HZ) -> DetectorInputs:
     """Armed: 2 min on the ground, hand launch, 6 min flying, approach and belly landing."""
     g = rng(0, "bench_detector", "trace")
-    n = int(round(duration_s * rate_hz))
+    n = round(duration_s * rate_hz)
     t = np.arange(n) / rate_hz
     flying = (t > 120.0) & (t < 500.0)
     ramp = np.clip((t - 120.0) / 2.0, 0.0, 1.0) * np.clip((510.0 - t) / 10.0, 0.0, 1.0)

@@ -1,0 +1,67 @@
+"""``fwland detect``: run PX4's fixed-wing land detector on a detector-cycle CSV (SPEC 9.1)."""
+
+from __future__ import annotations
+
+import click
+import numpy as np
+
+from fwland.cyclecsv import read_inputs_csv, write_output_csv
+from fwland.detector.fixedwing import DetectorOutput, run_fast
+from fwland.errors import FwlandError
+from fwland.params import make_params, merge_values, parse_assignments, read_params_file
+from fwland.profiles import DEFAULT_PROFILE, get_profile
+
+HELP = """Run PX4's fixed-wing land detector and commander auto-disarm on INPUT.csv, one detector
+cycle per row (columns of SPEC 9.1: t_s, armed, vx_m_s, ..., wz_rad_s), and write OUTPUT.csv
+with t_s, landed, landed_raw, the five filter states and disarm.
+
+\b
+Examples:
+  fwland detect cycles.csv -o out.csv
+  fwland detect cycles.csv -o out.csv --profile px4-1.8
+  fwland detect cycles.csv -o out.csv --params vehicle.params --set LNDFW_AIRSPD_MAX=8
+
+Parameters: profile defaults, then the values in --params, then each --set. Bad input gives
+one line on stderr, exit code 2 and no output file.
+"""
+
+
+def _summary(out: DetectorOutput) -> str:
+    landed = out.landed.astype(np.int8)
+    changes = np.diff(landed)
+    takeoffs, landings = int((changes < 0).sum()), int((changes > 0).sum())
+    if landed.size and not landed[0]:
+        takeoffs += 1  # the detector boots landed
+    text = f"{out.t_s.size} cycles, landed {100.0 * landed.mean():.1f} % of cycles, "
+    text += f"{takeoffs} takeoff(s), {landings} landing(s)"
+    disarms = out.t_s[out.disarm]
+    if disarms.size:
+        text += ", auto-disarm at " + ", ".join(f"{t:.2f} s" for t in disarms[:5])
+    return text
+
+
+@click.command("detect", help=HELP)
+@click.argument("input_csv", metavar="INPUT.csv")
+@click.option("-o", "--output", metavar="OUTPUT.csv", help="Output CSV (required).")
+@click.option("--profile", default=DEFAULT_PROFILE, show_default=True, help="PX4 profile.")
+@click.option("--params", "params_file", metavar="FILE.params", help="QGC .params file to apply.")
+@click.option(
+    "--set", "assignments", multiple=True, metavar="NAME=VALUE", help="Set a value (repeatable)."
+)
+def detect_command(
+    input_csv: str,
+    output: str | None,
+    profile: str,
+    params_file: str | None,
+    assignments: tuple[str, ...],
+) -> None:
+    if not output:
+        raise FwlandError("missing -o OUTPUT.csv (example: fwland detect cycles.csv -o out.csv)")
+    get_profile(profile)
+    file_values = read_params_file(params_file, profile).values if params_file else {}
+    sets = parse_assignments(assignments, profile)
+    params = make_params(profile, merge_values(profile, file_values, sets))
+    inputs = read_inputs_csv(input_csv)
+    result = run_fast(inputs, params)
+    write_output_csv(output, result)
+    click.echo(f"{output}: {_summary(result)} (profile {profile})")

@@ -1,0 +1,70 @@
+"""``fwland params``: list PX4 land-detector parameters, or write a QGroundControl .params file."""
+
+from __future__ import annotations
+
+import click
+
+from fwland.params import (
+    format_table,
+    make_params,
+    merge_values,
+    parse_assignments,
+    read_params_file,
+    write_params_file,
+)
+from fwland.profiles import DEFAULT_PROFILE, get_profile
+
+HELP = """List the PX4 parameters fwland models (LNDFW_*, COM_DISARM_*, FW_LAUN_*), or write a
+.params file QGroundControl can load.
+
+\b
+Examples:
+  fwland params                                   # the px4-1.18 table
+  fwland params --profile px4-1.8                 # the 2017-2018 defaults and ranges
+  fwland params --set LNDFW_AIRSPD_MAX=8 -o fw.params
+  fwland params --params vehicle.params --set LNDFW_VELI_MAX=4 -o vehicle_new.params
+
+With --params, every line of the input file is kept unchanged except the values given with
+--set (names missing from the file are appended). LNDFW_VELI_MAX and LNDFW_XYACC_MAX name the
+same acceleration threshold in every profile.
+"""
+
+
+@click.command("params", help=HELP)
+@click.option("--profile", default=DEFAULT_PROFILE, show_default=True, help="PX4 profile.")
+@click.option(
+    "--params", "params_file", metavar="IN.params", help="Start from this QGC .params file."
+)
+@click.option(
+    "--set", "assignments", multiple=True, metavar="NAME=VALUE", help="Set a value (repeatable)."
+)
+@click.option("-o", "--output", metavar="OUT.params", help="Write a .params file here.")
+@click.option("--vehicle-id", type=int, default=None, help="Vehicle-Id of new lines [1].")
+@click.option("--component-id", type=int, default=None, help="Component-Id of new lines [1].")
+def params_command(
+    profile: str,
+    params_file: str | None,
+    assignments: tuple[str, ...],
+    output: str | None,
+    vehicle_id: int | None,
+    component_id: int | None,
+) -> None:
+    get_profile(profile)
+    base = read_params_file(params_file, profile) if params_file else None
+    if base is not None and base.unknown:
+        click.echo(
+            f"fwland: note: {len(base.unknown)} parameter(s) in {params_file} are not modelled "
+            f"and are kept unchanged (e.g. {', '.join(base.unknown[:3])})",
+            err=True,
+        )
+    sets = parse_assignments(assignments, profile)
+    ps = make_params(profile, merge_values(profile, base.values if base else {}, sets))
+    if output is None:
+        click.echo(format_table(ps))
+        return
+    vid = vehicle_id if vehicle_id is not None else (base.vehicle_id if base else None) or 1
+    cid = component_id if component_id is not None else (base.component_id if base else None) or 1
+    to_write = sets if base is not None else ps.as_dict() | sets
+    write_params_file(output, to_write, base, vid, cid, profile)
+    kept = f", other lines of {params_file} kept" if base else ""
+    click.echo(f"wrote {output}: {len(sets)} value(s) set{kept}, profile {profile}")

@@ -1,0 +1,185 @@
+"""The detector-cycle CSV of SPEC 9.1: read inputs, write inputs and detector outputs.
+
+Input: a header row naming the columns (any order; unknown columns are ignored), one row per
+detector cycle, comma-separated numbers, ``nan`` allowed where SPEC 9.1 says so. Optional
+columns missing from the file get their SPEC 9.1 default. Parsing is numpy's C parser, so an
+hour at 100 Hz (360 000 rows) takes about a second; any problem is reported as an
+:class:`~fwland.errors.InputFileError` naming the file, line and column.
+
+Output: exactly the SPEC 9.1 output columns, one row per input row, with a fixed number format
+(``t_s`` in microseconds resolution, float32 filter states with 9 significant digits so they
+round-trip, 0/1 for booleans), written atomically (temp file + rename): a failed run leaves no
+output file.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import tempfile
+import warnings
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from fwland.detector.fixedwing import OUTPUT_COLUMNS, DetectorOutput
+from fwland.detector.inputs import COLUMNS, DetectorInputs
+from fwland.errors import InputFileError
+
+#: Columns whose values must be 0 or 1.
+BOOL_COLUMNS = tuple(name for name, (dtype, _r, _d) in COLUMNS.items() if dtype is np.bool_)
+#: Columns where ``nan`` is not allowed.
+NO_NAN_COLUMNS = ("t_s", *BOOL_COLUMNS)
+
+
+def _fmt_for(name: str, values: npt.NDArray[Any]) -> str:
+    if name == "t_s":
+        return "%.6f"
+    if values.dtype == np.bool_:
+        return "%d"
+    return "%.9g"
+
+
+def _read_text(path: str | os.PathLike[str]) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputFileError(f"{os.fspath(path)}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputFileError(f"cannot read {os.fspath(path)}: {exc}") from None
+
+
+def _split_header(text: str, source: str) -> tuple[list[str], str, int]:
+    """(column names, body text, line number of the first body line)."""
+    pos, line_no = 0, 1
+    while pos < len(text):
+        end = text.find("\n", pos)
+        end = len(text) if end < 0 else end
+        line = text[pos:end].strip()
+        if line and not line.startswith("#"):
+            names = [c.strip() for c in line.split(",")]
+            return names, text[end + 1 :], line_no + 1
+        pos, line_no = end + 1, line_no + 1
+    raise InputFileError(f"{source}: empty file, expected a header row (SPEC 9.1 columns)")
+
+
+def _locate_bad_cell(body: str, names: list[str], first_line: int, source: str) -> str:
+    """Slow path after the fast parser failed: find the first bad cell for the message."""
+    for i, line in enumerate(body.splitlines()):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        cells = line.split(",")
+        where = f"{source} line {first_line + i}"
+        if len(cells) != len(names):
+            return f"{where}: {len(cells)} values but the header has {len(names)} columns"
+        for name, cell in zip(names, cells, strict=True):
+            try:
+                float(cell)
+            except ValueError:
+                return f"{where}, column {name}: cannot parse {cell.strip()!r} as a number"
+    return f"{source}: unparsable content"
+
+
+def parse_inputs_csv(text: str, source: str = "<csv>") -> DetectorInputs:
+    """Parse SPEC 9.1 CSV text into :class:`DetectorInputs` (InputFileError on any problem)."""
+    names, body, first_line = _split_header(text, source)
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise InputFileError(f"{source}: column(s) {', '.join(dup)} appear more than once")
+    missing = [c for c, (_t, req, _d) in COLUMNS.items() if req and c not in names]
+    if missing:
+        raise InputFileError(
+            f"{source}: missing required column(s) {', '.join(missing)}; the header must "
+            f"name at least {', '.join(c for c, v in COLUMNS.items() if v[1])} (SPEC 9.1)"
+        )
+    if not body.strip():
+        raise InputFileError(f"{source}: no data rows after the header")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
+            data = np.loadtxt(io.StringIO(body), delimiter=",", dtype=np.float64, ndmin=2)
+    except ValueError:
+        raise InputFileError(_locate_bad_cell(body, names, first_line, source)) from None
+    if data.shape[0] == 0:
+        raise InputFileError(f"{source}: no data rows after the header")
+    if data.shape[1] != len(names):
+        raise InputFileError(_locate_bad_cell(body, names, first_line, source))
+    columns = {name: data[:, i] for i, name in enumerate(names) if name in COLUMNS}
+    _check_values(columns, source)
+    return DetectorInputs.from_columns(columns)
+
+
+def _check_values(columns: Mapping[str, npt.NDArray[np.float64]], source: str) -> None:
+    """Values the parser accepted but SPEC 9.1 does not (rows count data rows from 1)."""
+    for name in NO_NAN_COLUMNS:
+        if name in columns and not np.all(np.isfinite(columns[name])):
+            row = int(np.argmax(~np.isfinite(columns[name])))
+            raise InputFileError(f"{source} data row {row + 1}, column {name}: nan/inf not allowed")
+    for name in BOOL_COLUMNS:
+        if name in columns:
+            bad = (columns[name] != 0) & (columns[name] != 1)
+            if bad.any():
+                row = int(np.argmax(bad))
+                raise InputFileError(
+                    f"{source} data row {row + 1}, column {name}: "
+                    f"{columns[name][row]:g} is not 0 or 1"
+                )
+    t = columns["t_s"]
+    if t.size > 1 and not np.all(np.diff(t) > 0):
+        row = int(np.argmax(~(np.diff(t) > 0))) + 1
+        raise InputFileError(
+            f"{source} data row {row + 1}, column t_s: time must increase strictly, "
+            f"{t[row]:.6f} follows {t[row - 1]:.6f}"
+        )
+
+
+def read_inputs_csv(path: str | os.PathLike[str]) -> DetectorInputs:
+    """Read a SPEC 9.1 detector-cycle CSV file."""
+    return parse_inputs_csv(_read_text(path), os.fspath(path))
+
+
+def _column_text(name: str, values: npt.NDArray[Any]) -> list[str]:
+    if values.dtype == np.bool_:
+        return np.where(values, "1", "0").tolist()
+    fmt = _fmt_for(name, values)
+    return [fmt % v for v in values.astype(np.float64).tolist()]
+
+
+def _write_table(fh: IO[str], columns: Mapping[str, npt.NDArray[Any]]) -> None:
+    fh.write(",".join(columns) + "\n")
+    texts = [_column_text(k, v) for k, v in columns.items()]
+    if texts and texts[0]:
+        fh.write("\n".join(map(",".join, zip(*texts, strict=True))))
+        fh.write("\n")
+
+
+def write_atomic(path: str | os.PathLike[str], write: Callable[[IO[str]], None]) -> None:
+    """Write a text file through ``write(fh)`` to a temp file, then rename it into place."""
+    target = Path(path)
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            write(fh)
+        os.replace(tmp, target)
+        tmp = None
+    except OSError as exc:
+        raise InputFileError(f"cannot write {target}: {exc}") from None
+    finally:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def write_inputs_csv(path: str | os.PathLike[str], inputs: DetectorInputs) -> None:
+    """Write :class:`DetectorInputs` as a SPEC 9.1 input CSV (readable by ``fwland detect``)."""
+    write_atomic(path, lambda fh: _write_table(fh, inputs.columns()))
+
+
+def write_output_csv(path: str | os.PathLike[str], output: DetectorOutput) -> None:
+    """Write a detector run with exactly the SPEC 9.1 output columns."""
+    cols = output.columns()
+    assert tuple(cols) == OUTPUT_COLUMNS
+    write_atomic(path, lambda fh: _write_table(fh, cols))

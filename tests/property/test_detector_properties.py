@@ -1,0 +1,264 @@
+"""Property tests: the fast grid form equals the reference, exactly (DESIGN rule 6).
+
+Traces are generated from a seed plus a few hypothesis-chosen knobs (NaN/inf rates, validity
+dropouts, arming toggles, stale local position, clamps, timing jitter), built from blocks of
+"ground" and "air" levels so that takeoffs, landings and auto-disarms actually happen.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fwland.detector import vectorized
+from fwland.detector.fixedwing import run_fast, run_grid, run_reference
+from fwland.detector.inputs import DetectorInputs
+from fwland.params import ParamSet, make_params
+from fwland.profiles import PROFILES
+
+
+@dataclass(frozen=True)
+class Knobs:
+    seed: int
+    n: int
+    rate_hz: float
+    jitter: bool
+    nan_rate: float
+    invalid_rate: float
+    arm_toggles: int
+    stale: bool
+    clamps: bool
+    block_len: float
+    flight: bool  # ground, air, ground: takeoff, landing and auto-disarm happen
+
+
+knobs_st = st.builds(
+    Knobs,
+    seed=st.integers(0, 2**32 - 1),
+    n=st.one_of(st.integers(1, 100), st.integers(300, 900)),
+    rate_hz=st.sampled_from([100.0, 50.0]),
+    jitter=st.booleans(),
+    nan_rate=st.sampled_from([0.0, 0.0, 0.003, 0.02]),
+    invalid_rate=st.sampled_from([0.0, 0.05, 0.3]),
+    arm_toggles=st.integers(0, 4),
+    stale=st.booleans(),
+    clamps=st.booleans(),
+    block_len=st.sampled_from([15.0, 60.0, 200.0]),
+    flight=st.booleans(),
+)
+
+
+def _blocks(g: np.random.Generator, n: int, mean_len: float = 40.0) -> np.ndarray:
+    """A 0/1 'air' flag held over random-length blocks."""
+    out = np.empty(n, dtype=bool)
+    k, air = 0, bool(g.random() < 0.5)
+    while k < n:
+        length = int(g.geometric(1.0 / mean_len))
+        out[k : k + length] = air
+        k += length
+        air = not air
+    return out
+
+
+def _segments(g: np.random.Generator, n: int, count: int, mean_len: float) -> np.ndarray:
+    out = np.zeros(n, dtype=bool)
+    for _ in range(count):
+        k0 = int(g.integers(0, max(n, 1)))
+        out[k0 : k0 + int(g.geometric(1.0 / mean_len))] = True
+    return out
+
+
+def make_trace(k: Knobs) -> DetectorInputs:
+    g = np.random.default_rng(k.seed)
+    n = k.n
+    dt = np.full(n, 1.0 / k.rate_hz)
+    if k.jitter:
+        dt *= g.uniform(0.3, 1.7, n)
+    t = np.cumsum(dt) + g.uniform(0, 10)
+    air = _blocks(g, n, k.block_len)
+    if k.flight:
+        air = (np.arange(n) >= n // 5) & (np.arange(n) < n // 2)
+        air ^= g.random(n) < 0.02  # a few odd cycles
+
+    def level(ground: float, flying: float, noise: float) -> np.ndarray:
+        base = np.where(air, flying, ground) * g.uniform(0.3, 1.5, n).round(1)
+        v = base + g.normal(0, noise, n) * np.where(air, 1.0, 0.2)
+        nan = g.random(n) < k.nan_rate
+        v[nan] = g.choice([np.nan, np.inf, -np.inf, 1e39], nan.sum())
+        return v
+
+    armed = np.ones(n, dtype=bool)
+    for pos in np.sort(g.integers(0, max(n, 1), k.arm_toggles)):
+        armed[pos:] = ~armed[pos:]
+    cols: dict[str, Any] = {
+        "t_s": t,
+        "armed": armed,
+        "vx_m_s": level(0.3, 6.0, 0.5),
+        "vy_m_s": level(0.1, 2.0, 0.5),
+        "vz_m_s": level(0.05, 1.5 if k.rate_hz == 100 else 12.0, 0.3),
+        "airspeed_m_s": level(1.0, 9.0, 1.0),
+        "ax_m_s2": level(1.0, 9.0, 1.5),
+        "ay_m_s2": level(0.5, 3.0, 1.0),
+        "az_m_s2": np.full(n, -9.81),
+        "wx_rad_s": level(0.002, 0.05, 0.01),
+        "wy_rad_s": level(0.002, 0.05, 0.01),
+        "wz_rad_s": level(0.002, 0.05, 0.01),
+    }
+    if k.invalid_rate >= 0.3:  # both invalid over long stretches: the rotation check applies
+        both = _blocks(g, n, 30)
+        cols["v_xy_valid"] = ~both | (g.random(n) < 0.05)
+        cols["airspeed_valid"] = ~both | (g.random(n) < 0.05)
+    else:
+        cols["v_xy_valid"] = g.random(n) >= k.invalid_rate
+        cols["airspeed_valid"] = g.random(n) >= k.invalid_rate
+    if k.stale:
+        age = np.where(_segments(g, n, 3, 30), g.choice([0.49, 0.5, 0.99, 1.0, 1.5], n), 0.0)
+        age[g.random(n) < 0.01] = np.nan
+        cols["lpos_age_s"] = age
+    if k.clamps:
+        cols["launch_waiting"] = _segments(g, n, 1, 60)
+        cols["runway_clamp"] = _segments(g, n, 1, 20)
+    return DetectorInputs.from_columns(cols)
+
+
+def point_st(profile: str) -> st.SearchStrategy[ParamSet]:
+    has_trig = "LNDFW_TRIG_TIME" in PROFILES[profile].params
+    lo_as = PROFILES[profile].params["LNDFW_AIRSPD_MAX"][1]
+    lo_z = PROFILES[profile].params["LNDFW_VEL_Z_MAX"][1]
+    values = {
+        "LNDFW_AIRSPD_MAX": st.floats(lo_as, 12.0),
+        "LNDFW_VELI_MAX": st.floats(2.0, 10.0),
+        "LNDFW_VEL_XY_MAX": st.floats(0.5, 8.0),
+        "LNDFW_VEL_Z_MAX": st.floats(lo_z, lo_z + 3.0),
+        "COM_DISARM_LAND": st.sampled_from([-1.0, 0.0, 0.05, 0.3, 0.3, 0.7, 1.0, 2.0]),
+        "COM_DISARM_PRFLT": st.sampled_from([-1.0] * 7 + [0.2, 1.0]),
+    }
+    if has_trig:
+        values["LNDFW_TRIG_TIME"] = st.floats(0.1, 1.0)
+        values["LNDFW_ROT_MAX"] = st.floats(0.0, 2.0)
+    return st.fixed_dictionaries(values).map(lambda v: make_params(profile, v))
+
+
+def assert_grid_equals_reference(inputs: DetectorInputs, points: list[ParamSet]) -> None:
+    grid = run_grid(inputs, points)
+    for j, ps in enumerate(points):
+        ref = run_reference(inputs, ps)
+        for name, mine in (
+            ("landed", grid.landed),
+            ("landed_raw", grid.landed_raw),
+            ("disarm", grid.disarm),
+            ("armed", grid.armed),
+        ):
+            np.testing.assert_array_equal(mine[:, j], getattr(ref, name), err_msg=f"{name} p{j}")
+    fast = run_fast(inputs, points[0])
+    ref0 = run_reference(inputs, points[0])
+    for name in ref0.columns():
+        np.testing.assert_array_equal(getattr(fast, name), getattr(ref0, name), err_msg=name)
+
+
+@pytest.mark.parametrize("profile", list(PROFILES))
+@settings(max_examples=45)
+@given(data=st.data(), knobs=knobs_st)
+def test_grid_equals_reference(profile: str, data: st.DataObject, knobs: Knobs) -> None:
+    inputs = make_trace(knobs)
+    points = data.draw(st.lists(point_st(profile), min_size=1, max_size=6))
+    assert_grid_equals_reference(inputs, points)
+
+
+MAX_NAMES = ("LNDFW_AIRSPD_MAX", "LNDFW_VELI_MAX", "LNDFW_VEL_XY_MAX", "LNDFW_VEL_Z_MAX")
+
+
+@pytest.mark.parametrize("profile", list(PROFILES))
+@settings(max_examples=30)
+@given(data=st.data(), knobs=knobs_st)
+def test_raising_a_max_threshold_never_turns_landed_into_flying(
+    profile: str, data: st.DataObject, knobs: Knobs
+) -> None:
+    """With auto-disarm off and no clamp (the clamp freezes filters only while landed, so a
+    higher threshold can hold them at other values), landed is monotone in every *_MAX."""
+    knobs = Knobs(**{**knobs.__dict__, "clamps": False})
+    inputs = make_trace(knobs)
+    low = data.draw(point_st(profile)).with_values(
+        {"COM_DISARM_LAND": -1.0, "COM_DISARM_PRFLT": -1.0}
+    )
+    names = [*MAX_NAMES, "LNDFW_ROT_MAX"] if "LNDFW_ROT_MAX" in low else list(MAX_NAMES)
+    name = data.draw(st.sampled_from(names))
+    spec_max = min(PROFILES[profile].params[_canonical(name, profile)][2], 1e3)
+    higher = data.draw(st.floats(low[name], spec_max))
+    high = low.with_values({name: higher})
+    grid = run_grid(inputs, [low, high])
+    assert not np.any(grid.landed[:, 0] & ~grid.landed[:, 1])
+    assert not np.any(grid.landed_raw[:, 0] & ~grid.landed_raw[:, 1])
+
+
+def _canonical(name: str, profile: str) -> str:
+    return PROFILES[profile].accel_param if name == "LNDFW_VELI_MAX" else name
+
+
+@settings(max_examples=25)
+@given(data=st.data(), knobs=knobs_st, profile=st.sampled_from(list(PROFILES)))
+def test_splitting_the_grid_into_chunks_changes_nothing(
+    data: st.DataObject, knobs: Knobs, profile: str
+) -> None:
+    inputs = make_trace(knobs)
+    points = data.draw(st.lists(point_st(profile), min_size=2, max_size=8))
+    cut = data.draw(st.integers(1, len(points) - 1))
+    whole = run_grid(inputs, points)
+    parts = [run_grid(inputs, points[:cut]), run_grid(inputs, points[cut:])]
+    for name in ("landed", "landed_raw", "disarm", "armed"):
+        joined = np.concatenate([getattr(p, name) for p in parts], axis=1)
+        np.testing.assert_array_equal(getattr(whole, name), joined, err_msg=name)
+    old = vectorized.CHUNK_CELLS
+    try:
+        vectorized.CHUNK_CELLS = max(1, inputs.n * 2)  # two points per internal chunk
+        small = run_grid(inputs, points)
+    finally:
+        vectorized.CHUNK_CELLS = old
+    for name in ("landed", "landed_raw", "disarm", "armed"):
+        np.testing.assert_array_equal(getattr(whole, name), getattr(small, name), err_msg=name)
+
+
+flight_knobs_st = st.builds(
+    Knobs,
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(400, 900),
+    rate_hz=st.just(100.0),
+    jitter=st.booleans(),
+    nan_rate=st.sampled_from([0.0, 0.0, 0.002]),
+    invalid_rate=st.sampled_from([0.0, 0.05]),
+    arm_toggles=st.sampled_from([0, 0, 0, 2]),
+    stale=st.booleans(),
+    clamps=st.booleans(),
+    block_len=st.just(60.0),
+    flight=st.just(True),
+)
+
+
+def disarm_point_st(profile: str) -> st.SearchStrategy[ParamSet]:
+    has_trig = "LNDFW_TRIG_TIME" in PROFILES[profile].params
+    values: dict[str, st.SearchStrategy[float]] = {
+        "LNDFW_AIRSPD_MAX": st.floats(5.0, 8.0),
+        "LNDFW_VEL_XY_MAX": st.floats(2.0, 8.0),
+        "LNDFW_VEL_Z_MAX": st.floats(PROFILES[profile].params["LNDFW_VEL_Z_MAX"][1], 5.0),
+        "COM_DISARM_LAND": st.floats(0.01, 1.5),
+    }
+    if has_trig:
+        values["LNDFW_TRIG_TIME"] = st.floats(0.1, 0.8)
+    return st.fixed_dictionaries(values).map(lambda v: make_params(profile, v))
+
+
+@pytest.mark.parametrize("profile", list(PROFILES))
+@settings(max_examples=30)
+@given(data=st.data(), knobs=flight_knobs_st)
+def test_grid_equals_reference_through_auto_disarm(
+    profile: str, data: st.DataObject, knobs: Knobs
+) -> None:
+    """Flights that land: the fast form's auto-disarm path (not the fallback) is exercised."""
+    inputs = make_trace(knobs)
+    points = data.draw(st.lists(disarm_point_st(profile), min_size=1, max_size=5))
+    assert_grid_equals_reference(inputs, points)
