@@ -229,6 +229,7 @@ def _worker_main(conn: Connection) -> None:
         if msg is None:
             return
         task_id, fn, task = msg
+        conn.send((_START, task_id))  # the timeout counts from here, not from worker start-up
         outcome = call_captured(fn, task)
         try:
             conn.send((task_id, outcome))
@@ -253,6 +254,7 @@ def _death_reason(exitcode: int | None) -> str:
 
 
 _EOF = ("eof", None)
+_START = "start"
 
 
 @dataclass
@@ -260,13 +262,39 @@ class _Worker:
     process: Any  # multiprocessing.process.BaseProcess
     conn: Connection
     task_id: int | None = None
-    started_s: float = 0.0
+    started_s: float | None = None  # when the worker reported it began the task
 
 
 @dataclass
 class _Pending:
     task: Any
     attempts: int = 0
+
+
+class _Feed:
+    """Tasks pulled lazily from the caller's iterable, plus those to retry (by internal id)."""
+
+    def __init__(self, source: Iterator[Any]) -> None:
+        self.source = source
+        self.pending: dict[int, _Pending] = {}
+        self.retry: deque[int] = deque()
+        self._count = 0
+        self._exhausted = False
+
+    def next_id(self) -> int | None:
+        """Id of the next task to run (a retry first), or None when there is none."""
+        if self.retry:
+            return self.retry.popleft()
+        if self._exhausted:
+            return None
+        try:
+            task = next(self.source)
+        except StopIteration:
+            self._exhausted = True
+            return None
+        tid, self._count = self._count, self._count + 1
+        self.pending[tid] = _Pending(task)
+        return tid
 
 
 class ProcessExecutor:
@@ -323,49 +351,43 @@ class ProcessExecutor:
     def imap_unordered(
         self, fn: Callable[[Any], Any], tasks: Iterable[Any]
     ) -> Iterator[tuple[Any, Any]]:
-        source = iter(tasks)
-        pending: dict[int, _Pending] = {}
-        retry: deque[int] = deque()
-        next_id = 0
-        exhausted = False
+        feed = _Feed(iter(tasks))
         ok = False
         try:
             while True:
-                while len(self._workers) < self.jobs:
-                    self._workers.append(self._start_worker())
-                for w in self._workers:  # hand out work to idle workers
-                    if w.task_id is not None:
-                        continue
-                    if retry:
-                        tid = retry.popleft()
-                    elif not exhausted:
-                        try:
-                            task = next(source)
-                        except StopIteration:
-                            exhausted = True
-                            break
-                        tid, next_id = next_id, next_id + 1
-                        pending[tid] = _Pending(task)
-                    else:
-                        break
-                    pending[tid].attempts += 1
-                    w.task_id, w.started_s = tid, time.monotonic()
-                    with contextlib.suppress(BrokenPipeError, ConnectionResetError):
-                        w.conn.send((tid, fn, pending[tid].task))  # a dead worker is seen below
+                self._dispatch(fn, feed)
                 if not any(w.task_id is not None for w in self._workers):
                     ok = True
                     return
-                yield from self._collect(pending, retry)
+                yield from self._collect(feed.pending, feed.retry)
         finally:
             if not ok:  # exception, Ctrl-C or the caller stopped early: stop everything now
                 for w in self._workers:
                     self._kill(w)
                 self._workers = []
 
+    def _dispatch(self, fn: Callable[[Any], Any], feed: _Feed) -> None:
+        """Start missing workers; give each idle one a retry or the next task."""
+        while len(self._workers) < self.jobs:
+            self._workers.append(self._start_worker())
+        for i, w in enumerate(self._workers):
+            if w.task_id is not None:
+                continue
+            if not w.process.is_alive():  # died while idle: not its next task's fault
+                self._kill(w)
+                w = self._workers[i] = self._start_worker()
+            tid = feed.next_id()
+            if tid is None:
+                return
+            feed.pending[tid].attempts += 1
+            w.task_id, w.started_s = tid, None
+            with contextlib.suppress(BrokenPipeError, ConnectionResetError):
+                w.conn.send((tid, fn, feed.pending[tid].task))  # a dead worker is seen later
+
     def _wait_timeout(self) -> float | None:
         if self.timeout_s is None:
             return None
-        busy = [w.started_s for w in self._workers if w.task_id is not None]
+        busy = [w.started_s for w in self._workers if w.started_s is not None]
         return max(0.0, min(busy) + self.timeout_s - time.monotonic()) if busy else None
 
     def _collect(
@@ -380,14 +402,21 @@ class ProcessExecutor:
             tid = w.task_id
             assert tid is not None
             message = self._receive(w) if (w.conn in ready or w.process.sentinel in ready) else None
+            if message is not None and message[0] == _START:
+                w.started_s = now
+                message = self._receive(w)  # the result may be there already
             if message is not None and message != _EOF:
-                w.task_id = None
+                w.task_id = w.started_s = None
                 yield pending.pop(tid).task, message[1]
             elif message == _EOF or w.process.sentinel in ready or not w.process.is_alive():
                 outcome = self._replace_dead(w, pending, retry)
                 if outcome is not None:
                     yield pending.pop(tid).task, outcome
-            elif self.timeout_s is not None and now - w.started_s >= self.timeout_s:
+            elif (
+                self.timeout_s is not None
+                and w.started_s is not None
+                and now - w.started_s >= self.timeout_s
+            ):
                 self._replace(w)
                 yield pending.pop(tid).task, _timeout_failure(self.timeout_s)
 
