@@ -9,10 +9,14 @@ Formats (byte-stable for the same inputs, DESIGN rule 11):
   as ``%.6f``, booleans as ``0``/``1``.
 - ``events.json``: airframe, scenario, seed, draw index, jsbsim version, the event times
   (``null`` when absent), ``failed_launch``, the draw values and the trace meta.
+- ``detector_inputs.csv``: the SPEC 9.1 detector-cycle table (:mod:`fwland.inputs`, written by
+  :mod:`fwland.cyclecsv`), read unchanged by ``fwland detect``; ``detector_inputs.json`` names
+  the sensor settings, airspeed path, profile and seed that made it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Mapping
@@ -22,8 +26,11 @@ from typing import Any
 
 import numpy as np
 
+from fwland.detector.inputs import DetectorInputs
 from fwland.errors import FwlandError
+from fwland.profiles import DEFAULT_PROFILE, get_profile
 from fwland.scenarios import ScenarioDraw, draw_scenario
+from fwland.sensors import SensorConfig
 from fwland.trace import Trace
 
 FLOAT_FORMAT = "%.6f"
@@ -36,6 +43,7 @@ class Flight:
     draw: ScenarioDraw
     trace: Trace
     files: Mapping[str, Path]
+    inputs: DetectorInputs | None = None
 
 
 def _jsonable(x: Any) -> Any:
@@ -96,13 +104,23 @@ def fly_to_dir(
     rate_hz: float = 200.0,
     plot: bool = True,
     timeout_s: float | None = None,
+    sensor: SensorConfig | None = None,
+    airspeed_path: str = "kalman",
+    profile: str = DEFAULT_PROFILE,
 ) -> Flight:
-    """Draw, fly and write ``trace.csv``, ``events.json`` (and ``flight.png``) into ``out_dir``.
+    """Draw, fly and write ``trace.csv``, ``events.json``, ``detector_inputs.csv`` (sensors
+    ``sensor``, default :class:`SensorConfig`, through ``airspeed_path`` at ``profile``'s rate)
+    and ``flight.png`` into ``out_dir``.
 
-    Bad airframe/scenario/seed raise :class:`FwlandError` before anything is written.
+    Bad airframe/scenario/seed/path/profile raise :class:`FwlandError` before anything is written.
     """
+    from fwland.inputs import airspeed_signals, build_detector_inputs, check_airspeed_path
+
     if seed < 0:
         raise FwlandError(f"--seed must be >= 0, got {seed}")
+    sensor = sensor if sensor is not None else SensorConfig()
+    check_airspeed_path(airspeed_path)
+    get_profile(profile)
     draw = draw_scenario(airframe, scenario, seed, draw_index)
     from fwland.sim import simulate  # JSBSim only once the inputs are valid
 
@@ -115,8 +133,26 @@ def fly_to_dir(
         "trace.csv": write_trace_csv(trace, out / "trace.csv"),
         "events.json": write_events_json(trace, out / "events.json"),
     }
+    from fwland.cyclecsv import write_inputs_csv
+
+    inputs = build_detector_inputs(
+        trace, sensor=sensor, airspeed_path=airspeed_path, profile=profile, seed=seed
+    )
+    files["detector_inputs.csv"] = out / "detector_inputs.csv"
+    write_inputs_csv(files["detector_inputs.csv"], inputs)
+    files["detector_inputs.json"] = out / "detector_inputs.json"
+    side: dict[str, Any] = {"sensor": dataclasses.asdict(sensor), "airspeed_path": airspeed_path}
+    side.update(profile=profile, seed=seed)
+    files["detector_inputs.json"].write_text(
+        json.dumps(_jsonable(side), indent=2, sort_keys=True) + "\n"
+    )
     if plot:
         from fwland.plots import plot_flight
 
-        files["flight.png"] = plot_flight(trace, out / "flight.png")
-    return Flight(draw, trace, files)
+        sig = airspeed_signals(trace, sensor, seed=seed)
+        est = {
+            "measured airspeed (px4 path)": (sig.measured.t_s, sig.measured.tas_m_s),
+            "filtered airspeed (kalman)": (sig.filtered.t_s, sig.filtered.tas_m_s),
+        }
+        files["flight.png"] = plot_flight(trace, out / "flight.png", airspeed=est)
+    return Flight(draw, trace, files, inputs)

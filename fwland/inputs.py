@@ -96,6 +96,14 @@ class AirspeedSignals:
     filtered: AirspeedEstimate
 
 
+def check_airspeed_path(airspeed_path: str) -> None:
+    """Raise :class:`FwlandError` unless ``airspeed_path`` is one of :data:`AIRSPEED_PATHS`."""
+    if airspeed_path not in AIRSPEED_PATHS:
+        raise FwlandError(
+            f"unknown airspeed path {airspeed_path!r}; valid: {', '.join(AIRSPEED_PATHS)}"
+        )
+
+
 def estimate_airspeed(
     trace: Trace,
     sensor: SensorConfig,
@@ -105,10 +113,7 @@ def estimate_airspeed(
     imu: ImuSamples | None = None,
 ) -> AirspeedEstimate:
     """The 10 Hz validated TAS of one airspeed path (``kalman`` or ``px4``)."""
-    if airspeed_path not in AIRSPEED_PATHS:
-        raise FwlandError(
-            f"unknown airspeed path {airspeed_path!r}; valid: {', '.join(AIRSPEED_PATHS)}"
-        )
+    check_airspeed_path(airspeed_path)
     sensor = effective_sensor(trace, sensor)
     pitot = simulate_pitot(trace, sensor, seed=seed)
     t0, t1 = float(trace.t_s[0]), float(trace.t_s[-1])

@@ -7,6 +7,7 @@ backend, so importing this module costs nothing and needs no display.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -29,8 +30,17 @@ def _events(ax: Any, trace: Trace, label: bool) -> None:
             ax.axvline(t, color=color, ls="--", lw=1.0, label=text if label else None)
 
 
-def plot_flight(trace: Trace, path: str | Path, title: str | None = None) -> Path:
-    """Write a five-panel PNG of ``trace`` to ``path`` and return the path."""
+def plot_flight(
+    trace: Trace,
+    path: str | Path,
+    title: str | None = None,
+    airspeed: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None,
+) -> Path:
+    """Write a five-panel PNG of ``trace`` to ``path`` and return the path.
+
+    ``airspeed`` adds estimated airspeeds to the speed panel: label -> (t_s, tas_m_s), drawn
+    as held steps (e.g. the measured and the Kalman-filtered airspeed, :mod:`fwland.inputs`).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -44,6 +54,8 @@ def plot_flight(trace: Trace, path: str | Path, title: str | None = None) -> Pat
     ax.set_ylabel("height (m)")
     ax = axes[1]
     ax.plot(t, trace.airspeed_true_m_s, label="true airspeed")
+    for label, (t_est, v_est) in (airspeed or {}).items():
+        ax.step(t_est, v_est, where="post", lw=0.8, label=label)
     ax.plot(t, trace.groundspeed_m_s, label="groundspeed")
     ax.plot(t, trace.v_down_m_s, lw=0.8, label="v down")
     ax.set_ylabel("speed (m/s)")

@@ -7,7 +7,10 @@ import math
 import click
 
 from fwland.airframes import AIRFRAMES
+from fwland.estimation import AIRSPEED_PATHS
+from fwland.profiles import DEFAULT_PROFILE
 from fwland.scenarios import SCENARIO_NAMES
+from fwland.sensors import AIRSPEED_SENSORS, FAULTS
 
 
 @click.command(name="fly")
@@ -17,6 +20,18 @@ from fwland.scenarios import SCENARIO_NAMES
 @click.option("--draw", "draw_index", type=int, default=0, show_default=True, help="Draw index.")
 @click.option("--rate-hz", type=float, default=200.0, show_default=True, help="Trace sample rate.")
 @click.option("--no-plot", is_flag=True, help="Skip flight.png (no matplotlib needed).")
+@click.option(
+    "--sensor", default="ms4525", show_default=True, help=f"{', '.join(AIRSPEED_SENSORS)}."
+)
+@click.option(
+    "--fault", default="ok", show_default=True, help=f"Airspeed fault: {', '.join(FAULTS)}."
+)
+@click.option(
+    "--airspeed-path", default="kalman", show_default=True, help=f"{', '.join(AIRSPEED_PATHS)}."
+)
+@click.option(
+    "--profile", default=DEFAULT_PROFILE, show_default=True, help="PX4 profile (cycle rate)."
+)
 @click.option(
     "-o",
     "--output",
@@ -32,15 +47,24 @@ def fly_command(
     draw_index: int,
     rate_hz: float,
     no_plot: bool,
+    sensor: str,
+    fault: str,
+    airspeed_path: str,
+    profile: str,
     out_dir: str,
 ) -> None:
-    """Fly one JSBSim scenario draw; write trace.csv, events.json and flight.png.
+    """Fly one JSBSim scenario draw; write trace.csv, events.json, detector_inputs.csv (for
+    `fwland detect`) and flight.png.
 
     \b
     Example:
       fwland fly --airframe zagi --scenario hand_launch --seed 3 -o run/
+      fwland fly --airframe zagi --scenario approach --sensor sdp33 --airspeed-path px4 -o run/
     """
     from fwland.flight import fly_to_dir
+    from fwland.sensors import SensorConfig
+
+    sensor_config = SensorConfig(airspeed_sensor=sensor, fault=fault)
 
     flight = fly_to_dir(
         airframe,
@@ -50,6 +74,9 @@ def fly_command(
         draw_index=draw_index,
         rate_hz=rate_hz,
         plot=not no_plot,
+        sensor=sensor_config,
+        airspeed_path=airspeed_path,
+        profile=profile,
     )
     tr = flight.trace
     events = ", ".join(f"{k}={v:.3f}" for k, v in tr.events().items() if math.isfinite(v))
