@@ -7,9 +7,11 @@ hour at 100 Hz (360 000 rows) takes about a second; any problem is reported as a
 :class:`~fwland.errors.InputFileError` naming the file, line and column.
 
 Output: exactly the SPEC 9.1 output columns, one row per input row, with a fixed number format
-(``t_s`` in microseconds resolution, float32 filter states with 9 significant digits so they
-round-trip, 0/1 for booleans), written atomically (temp file + rename): a failed run leaves no
-output file.
+(``t_s`` with 6 decimals, i.e. the detector's microseconds; float32 filter states with 9
+significant digits, which round-trip float32; 0/1 for booleans). Input files written by
+:func:`write_inputs_csv` use the shortest round-trip text of each float64, so reading them back
+gives bit-identical detector results. Files are written atomically (temp file + rename): a
+failed run leaves no output file.
 """
 
 from __future__ import annotations
@@ -33,14 +35,6 @@ from fwland.errors import InputFileError
 BOOL_COLUMNS = tuple(name for name, (dtype, _r, _d) in COLUMNS.items() if dtype is np.bool_)
 #: Columns where ``nan`` is not allowed.
 NO_NAN_COLUMNS = ("t_s", *BOOL_COLUMNS)
-
-
-def _fmt_for(name: str, values: npt.NDArray[Any]) -> str:
-    if name == "t_s":
-        return "%.6f"
-    if values.dtype == np.bool_:
-        return "%d"
-    return "%.9g"
 
 
 def _read_text(path: str | os.PathLike[str]) -> str:
@@ -141,16 +135,21 @@ def read_inputs_csv(path: str | os.PathLike[str]) -> DetectorInputs:
     return parse_inputs_csv(_read_text(path), os.fspath(path))
 
 
-def _column_text(name: str, values: npt.NDArray[Any]) -> list[str]:
+def _column_text(name: str, values: npt.NDArray[Any], exact: bool) -> list[str]:
+    """Text of one column: 0/1 for booleans; shortest round-trip repr (inputs, ``exact``);
+    else ``t_s`` with 6 decimals (microseconds) and float32 states with 9 digits."""
     if values.dtype == np.bool_:
         return np.where(values, "1", "0").tolist()
-    fmt = _fmt_for(name, values)
-    return [fmt % v for v in values.astype(np.float64).tolist()]
+    floats = values.astype(np.float64).tolist()
+    if exact:
+        return [repr(v) for v in floats]
+    fmt = "%.6f" if name == "t_s" else "%.9g"
+    return [fmt % v for v in floats]
 
 
-def _write_table(fh: IO[str], columns: Mapping[str, npt.NDArray[Any]]) -> None:
+def _write_table(fh: IO[str], columns: Mapping[str, npt.NDArray[Any]], exact: bool) -> None:
     fh.write(",".join(columns) + "\n")
-    texts = [_column_text(k, v) for k, v in columns.items()]
+    texts = [_column_text(k, v, exact) for k, v in columns.items()]
     if texts and texts[0]:
         fh.write("\n".join(map(",".join, zip(*texts, strict=True))))
         fh.write("\n")
@@ -175,11 +174,11 @@ def write_atomic(path: str | os.PathLike[str], write: Callable[[IO[str]], None])
 
 def write_inputs_csv(path: str | os.PathLike[str], inputs: DetectorInputs) -> None:
     """Write :class:`DetectorInputs` as a SPEC 9.1 input CSV (readable by ``fwland detect``)."""
-    write_atomic(path, lambda fh: _write_table(fh, inputs.columns()))
+    write_atomic(path, lambda fh: _write_table(fh, inputs.columns(), exact=True))
 
 
 def write_output_csv(path: str | os.PathLike[str], output: DetectorOutput) -> None:
     """Write a detector run with exactly the SPEC 9.1 output columns."""
     cols = output.columns()
     assert tuple(cols) == OUTPUT_COLUMNS
-    write_atomic(path, lambda fh: _write_table(fh, cols))
+    write_atomic(path, lambda fh: _write_table(fh, cols, exact=False))

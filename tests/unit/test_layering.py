@@ -9,6 +9,13 @@ PURE_CORE = [
     "fwland.sensors",
     "fwland.estimation",
     "fwland.inputs",
+    "fwland.params",
+    "fwland.profiles",
+    "fwland.detector.hysteresis",
+    "fwland.detector.fixedwing",
+    "fwland.detector.vectorized",
+    "fwland.detector.commander",
+    "fwland.detector.launch",
 ]
 
 

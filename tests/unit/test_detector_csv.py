@@ -1,0 +1,77 @@
+"""Detector-cycle CSV (SPEC 9.1): round trip, defaults, speed, errors."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fwland.cyclecsv import parse_inputs_csv, read_inputs_csv, write_inputs_csv, write_output_csv
+from fwland.detector.fixedwing import OUTPUT_COLUMNS, run_fast
+from fwland.errors import InputFileError
+from fwland.params import make_params
+from tests.unit.test_detector import cycles
+
+REQUIRED = (
+    "t_s,armed,vx_m_s,vy_m_s,vz_m_s,airspeed_m_s,ax_m_s2,ay_m_s2,az_m_s2,wx_rad_s,wy_rad_s,wz_rad_s"
+)
+
+
+def test_inputs_round_trip_bit_exact(tmp_path: Path) -> None:
+    g = np.random.default_rng(1)
+    n = 500
+    inputs = cycles(
+        n,
+        vx_m_s=g.normal(0, 3, n),
+        airspeed_m_s=np.where(g.random(n) < 0.05, np.nan, g.normal(8, 3, n)),
+        ax_m_s2=g.normal(0, 1, n) * 1e-7,
+        airspeed_valid=g.random(n) < 0.9,
+        lpos_age_s=g.random(n),
+    )
+    path = tmp_path / "in.csv"
+    write_inputs_csv(path, inputs)
+    back = read_inputs_csv(path)
+    for name, col in inputs.columns().items():
+        np.testing.assert_array_equal(getattr(back, name), col, err_msg=name)
+
+
+def test_optional_columns_default_and_unknown_columns_are_ignored() -> None:
+    text = "# a comment\n" + REQUIRED + ",extra\n" + "0,1,0,0,0,nan,0,0,-9.8,0,0,0,5\n"
+    inputs = parse_inputs_csv(text)
+    assert inputs.v_xy_valid[0] and inputs.airspeed_valid[0] and inputs.lpos_age_s[0] == 0
+    assert not inputs.launch_waiting[0] and np.isnan(inputs.airspeed_m_s[0])
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("", "empty file"),
+        (REQUIRED + "\n", "no data rows"),
+        (REQUIRED.replace("vz_m_s,", "") + "\n", "missing required column.*vz_m_s"),
+        (REQUIRED + ",t_s\n", "appear more than once"),
+        (REQUIRED + "\n0,1,0,0,0,0,0,0,0,0,0\n", "line 2: 11 values but the header has 12"),
+        (REQUIRED + "\n0,2,0,0,0,0,0,0,0,0,0,0\n", "column armed: 2 is not 0 or 1"),
+        (REQUIRED + "\nnan,1,0,0,0,0,0,0,0,0,0,0\n", "column t_s: nan/inf not allowed"),
+        (REQUIRED + "\n0,1,0,0,0,0,0,0,0,0,0,0\n0,1,0,0,0,0,0,0,0,0,0,0\n", "increase strictly"),
+    ],
+)
+def test_bad_files_raise_input_file_error(text: str, message: str) -> None:
+    with pytest.raises(InputFileError, match=message):
+        parse_inputs_csv(text, "x.csv")
+
+
+def test_one_hour_at_100_hz_reads_and_detects_in_seconds(tmp_path: Path) -> None:
+    n = 360_000
+    g = np.random.default_rng(2)
+    inputs = cycles(n, airspeed_m_s=np.abs(g.normal(3, 3, n)), ax_m_s2=g.normal(0, 2, n))
+    src, out = tmp_path / "hour.csv", tmp_path / "out.csv"
+    write_inputs_csv(src, inputs)
+    t0 = time.perf_counter()
+    result = run_fast(read_inputs_csv(src), make_params())
+    write_output_csv(out, result)
+    elapsed = time.perf_counter() - t0
+    assert elapsed < 10.0, f"read + detect + write took {elapsed:.1f} s"
+    with out.open() as fh:
+        assert fh.readline().strip() == ",".join(OUTPUT_COLUMNS)
