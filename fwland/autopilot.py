@@ -360,6 +360,7 @@ class Throw:
     safe_height_m: float
     max_throttle: float
     inertia_kg_m2: tuple[float, float, float]  # Jx, Jy, Jz (for the hand's torque)
+    wing_area_m2: float = 0.0  # for the elevator trim guess at release (0: no guess)
 
 
 class HandLaunchPilot(Pilot):
@@ -416,7 +417,7 @@ class HandLaunchPilot(Pilot):
             ad = -rise * 0.5 * (math.pi / T) ** 2 * math.cos(math.pi * s) if t < T else 0.0
             lat = 3.0 * amp * math.sin(w1 * t)
             return 0.0, lat, d, 0.0, 3.0 * amp * w1 * math.cos(w1 * t), vd, ad
-        bob = amp * 0.5 if p.handling_mode in ("carrying", "run_up") else amp * 0.2
+        bob = amp * 0.5 if p.handling_mode in ("carrying", "run_up") else amp * 0.1
         along = amp * math.sin(w1 * t)
         lat = amp * math.sin(w2 * t)
         d = bob * math.sin(w3 * t)
@@ -486,6 +487,9 @@ class HandLaunchPilot(Pilot):
         if not self.released:
             self.released = True
             self.t_release_flown_s = t
+            if p.wing_area_m2 > 0.0:  # start the elevator at trim for the release airspeed
+                va = max(s.va, p.stall_speed_m_s)
+                self._pitch_i = trim_guess(self.g, p.mass_kg, va, p.wing_area_m2)[1]
             self.held = False
             self.hold_n = (0.0, 0.0, 0.0)
             self.hold_moment_nm = (0.0, 0.0, 0.0)

@@ -300,6 +300,7 @@ def _plan_hand_launch(sess: Session, draw: ScenarioDraw, dt: float, wind0: np.nd
         safe_height_m=25.0,
         max_throttle=af.max_throttle,
         inertia_kg_m2=(jx, jy, jz),
+        wing_area_m2=af.wing_area_m2,
     )
     h0 = 1.5
     pilot = ap.HandLaunchPilot(ap.GAINS[af.name], dt, plan, h0)
