@@ -209,6 +209,9 @@ class ParamSet:
     def __hash__(self) -> int:
         return hash((self.profile, tuple(self.values.items())))
 
+    def __reduce__(self) -> tuple[type[ParamSet], tuple[str, dict[str, float]]]:
+        return (type(self), (self.profile, dict(self.values)))  # mappingproxy does not pickle
+
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, ParamSet):
             return NotImplemented

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 
 from fwland.errors import FwlandError
@@ -73,10 +73,18 @@ class Profile:
         if (self.fixed_trig_time_s is None) != ("LNDFW_TRIG_TIME" in self.params):
             raise ValueError(f"profile {self.name}: give LNDFW_TRIG_TIME xor fixed_trig_time_s")
 
+    def __reduce__(self) -> tuple[type[Profile], tuple[object, ...]]:
+        # mappingproxy does not pickle; rebuild from plain values (workers of a sweep)
+        return (type(self), tuple(_plain(getattr(self, f.name)) for f in fields(self)))
+
     @property
     def cycle_s(self) -> float:
         """Nominal detector cycle interval (s)."""
         return 1.0 / self.rate_hz
+
+
+def _plain(value: object) -> object:
+    return dict(value) if isinstance(value, Mapping) else value
 
 
 PX4_1_18 = Profile(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import pickle
 from pathlib import Path
 
 import pytest
@@ -56,6 +57,8 @@ def test_param_set_is_frozen_validated_and_hashable() -> None:
     assert other["LNDFW_AIRSPD_MAX"] == 8.0 and ps["LNDFW_AIRSPD_MAX"] == 6.0
     assert other.changed() == {"LNDFW_AIRSPD_MAX": 8.0}
     assert len({ps, make_params(), other}) == 2
+    assert pickle.loads(pickle.dumps(other)) == other  # sweeps ship points to workers
+    assert pickle.loads(pickle.dumps(get_profile("px4-1.8"))) == get_profile("px4-1.8")
 
 
 def test_out_of_range_error_names_value_unit_range_and_command() -> None:
