@@ -18,6 +18,7 @@ from fwland.sensors import (
     PITOT_PRESETS,
     SensorConfig,
     butterworth2_impulse,
+    fault_times,
     fir_steady,
     simulate_imu,
     simulate_pitot,
@@ -175,3 +176,23 @@ def test_sensor_config_validates_names_and_values() -> None:
         SensorConfig(fault="none")
     with pytest.raises(FwlandError, match=r"velocity_noise_m_s must be >= 0, got -1"):
         SensorConfig(velocity_noise_m_s=-1)
+
+
+def test_unset_fault_start_is_drawn_inside_the_airborne_span() -> None:
+    tr = constant_trace(15.0, 60.0)
+    t = tr.t_s
+    tr = tr.replace(airborne=(t > 20.0) & (t < 40.0))
+    cfg = SensorConfig(airspeed_sensor="ideal", pitot_offset_pa=0.0, fault="dropout")
+    starts = {round(fault_times(tr, cfg, seed=s).fault_start_s, 6) for s in range(20)}
+    assert len(starts) == 20 and all(20.0 < s < 40.0 for s in starts)
+    a = simulate_pitot(tr, cfg, seed=1)
+    gap = np.diff(a.t_s).max()
+    assert gap == pytest.approx(cfg.fault_duration_s + 1 / 200.0)
+    # the fault timing does not move the noise of the other streams
+    loud = dataclasses.replace(cfg, airspeed_sensor="ms4525", fault="ok")
+    shifted = dataclasses.replace(loud, fault="dropout", fault_start_s=25.0)
+    keep = simulate_pitot(tr, shifted, seed=1).t_s
+    full = simulate_pitot(tr, loud, seed=1)
+    np.testing.assert_array_equal(
+        full.dp_pa[np.isin(full.t_s, keep)], simulate_pitot(tr, shifted, seed=1).dp_pa
+    )
