@@ -61,9 +61,10 @@ LAUNCH_ACCEL_TIME_S = 0.05
 #: touchdown sink 0.455 m/s at 400 Hz, 0.411 at 600 Hz, 0.411 at 800 Hz (converged), and
 #: sim/bare-run wall-time ratio 1.70, 1.47, 1.39: 600 Hz is converged and meets <= 1.5.
 MIN_PHYSICS_HZ = 600.0
-#: The pilot runs on every CONTROL_DIVIDER-th sample (100 Hz at the default 200 Hz): PX4's
-#: fixed-wing controllers run at 50-250 Hz, and it halves the Python cost per JSBSim step.
-CONTROL_DIVIDER = 2
+#: The pilot runs at about this rate, on every round(rate_hz / CONTROL_HZ)-th sample (every 2nd
+#: at the default 200 Hz): PX4's fixed-wing controllers run at 50-250 Hz, and it halves the
+#: Python cost per JSBSim step.
+CONTROL_HZ = 100.0
 #: Blow-up guard: any state outside these bounds means the integration diverged.
 MAX_SPEED_M_S = 150.0
 MAX_HEIGHT_M = 5000.0
@@ -473,11 +474,13 @@ def _fly(
     plan: Plan,
     wind0: np.ndarray,
     gust: np.ndarray,
-    sub: int,
+    steps: tuple[int, int],
     rate_hz: float,
     timeout_s: float | None,
 ) -> _Recording:
-    """The loop: read state, pilot, write commands, ``sub`` JSBSim steps; once per sample."""
+    """The loop, once per sample: record, every ``div``-th sample the pilot and its commands,
+    then ``sub`` JSBSim steps (``steps = (sub, div)``)."""
+    sub, div = steps
     k = len(sess.af.contact_names)
     getters = [sess.getter(n) for n in _STATE_PROPS]
     getters += [sess.getter(f"{pre}/WOW") for pre in sess.contact_prefix]
@@ -518,7 +521,7 @@ def _fly(
                 f"{sess.af.name}: state blew up at t = {t:.3f} s "
                 f"(height {row[2] * FT_M} m, airspeed {row[3] * FT_M} m/s)"
             )
-        if i % CONTROL_DIVIDER == 0:
+        if i % div == 0:
             # _observe() inlined: this is the simulator's Python cost per control step.
             st.t_s = t
             st.north_m = row[0] * R_MERIDIAN_M
@@ -725,6 +728,7 @@ def _meta(draw: ScenarioDraw, tr: Trace, rate_hz: float, sub: int, i_td: int) ->
         "jsbsim_version": JSBSIM_VERSION,
         "rate_hz": rate_hz,
         "physics_rate_hz": rate_hz * sub,
+        "control_rate_hz": rate_hz / max(1, round(rate_hz / CONTROL_HZ)),
         "launch_detection_on": bool(draw.values.get("launch_detection_on", False)) and hand,
         "auto_takeoff": hand,
         "airspeed_sensor_failed": bool(draw.values.get("airspeed_sensor_failed", False)),
@@ -777,7 +781,8 @@ def simulate(
     key = (draw.seed, draw.airframe, draw.scenario, draw.draw_index, "jsbsim")
     sess = Session(af, dt / sub, seeding.int_seed(*key))
     wind0 = mean_wind_ned_m_s(draw)
-    plan = _PLANNERS[draw.scenario](sess, draw, dt * CONTROL_DIVIDER, wind0)
+    div = max(1, round(rate_hz / CONTROL_HZ))
+    plan = _PLANNERS[draw.scenario](sess, draw, dt * div, wind0)
     plan.pilot.va_min_m_s = 1.1 * af.stall_speed_m_s
     _initialise(sess, plan.init)
     _set_environment(sess, draw, wind0)
@@ -785,7 +790,7 @@ def simulate(
         sess.fdm.run()
     n_max = math.ceil(plan.t_max_s * rate_hz) + 1
     gust = gust_series_m_s(draw, n_max, rate_hz)
-    rec = _fly(sess, plan, wind0, gust, sub, rate_hz, timeout_s)
+    rec = _fly(sess, plan, wind0, gust, (sub, div), rate_hz, timeout_s)
     g_m_s2 = sess.get("accelerations/gravity-ft_sec2") * FT_M
     mass_kg = sess.get("inertia/mass-slugs") * SLUG_KG
     return _build_trace(draw, plan, rec, rate_hz, g_m_s2, mass_kg, sub)
