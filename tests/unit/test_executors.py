@@ -59,6 +59,12 @@ def always_die(arg: tuple[int, str]) -> int:
     return x * x
 
 
+def segfault(x: int) -> int:
+    if x == 0:
+        os.kill(os.getpid(), signal.SIGSEGV)  # as a crash inside JSBSim would
+    return x
+
+
 def unpicklable_result(x: int) -> object:
     return lambda: x
 
@@ -104,6 +110,14 @@ def test_a_task_that_kills_its_worker_twice_is_reported(
     assert len(list(tmp_path.iterdir())) == 2  # first attempt + one retry
     assert {k[0]: v for k, v in out.items()} == {0: 0, 2: 4, 3: 9}
     assert dict(pool.imap_unordered(square, [7])) == {7: 49}  # the pool still works
+
+
+def test_a_segfault_is_reported_with_its_signal(pool: ProcessExecutor) -> None:
+    out = dict(pool.imap_unordered(segfault, range(3)))
+    assert out[0] == TaskFailure(
+        "worker_died", "worker process died (killed by SIGSEGV) on each of 2 attempts"
+    )
+    assert out[1] == 1 and out[2] == 2
 
 
 def test_timeouts_are_data() -> None:
