@@ -69,7 +69,8 @@ def fmt_metric(x: Any) -> str:
         return "nan"
     if math.isinf(v):
         return "inf" if v > 0 else "-inf"
-    return METRIC_FORMAT.format(v + 0.0)  # + 0.0: no "-0.0000" for negative zero
+    text = METRIC_FORMAT.format(v)
+    return text[1:] if text == "-0.0000" else text  # tiny negatives round to 0, unsigned
 
 
 def fmt_value(x: Any) -> str:
@@ -440,7 +441,7 @@ def _write_heatmaps(
     rec_index: int,
 ) -> list[Path]:
     """The HEATMAPS of one airframe and airspeed path (two swept parameters only)."""
-    if len(plan.grid_names) != 2:
+    if len(plan.grid_names) != 2 or not _have_matplotlib():
         return []
     n = plan.n_grid
     out = []
@@ -465,6 +466,22 @@ def _write_heatmaps(
         )
         out.append(target)
     return out
+
+
+def _have_matplotlib() -> bool:
+    """Heat maps need the ``plot`` extra; without it the CSVs are still written."""
+    import importlib.util
+
+    return importlib.util.find_spec("matplotlib") is not None
+
+
+def heatmap_note(plan: Any) -> str:
+    """Why heat maps were or were not written (for the JSON sidecar)."""
+    if len(plan.grid_names) != 2:
+        return f"skipped: heat maps need exactly two swept parameters, got {len(plan.grid_names)}"
+    if not _have_matplotlib():
+        return 'skipped: matplotlib is not installed (pip install "fwland[plot]")'
+    return "written"
 
 
 def _versions() -> dict[str, str]:
@@ -577,6 +594,7 @@ def _sidecar(
         "command_line": c.command_line,
         "time_utc": dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "failed_runs": dict(failures),
+        "heatmaps": heatmap_note(plan),
         "recommendation": list(summaries),
         "recommended_params_from": plan.airspeed_paths[0],
         "files": [p.name for p in files],
