@@ -413,6 +413,8 @@ def _point_summary(plan: Any, tables: Mapping[str, Mapping[str, Any]], i: int) -
         "takeoff_delay_p95_s": num("takeoff_delay_p95_s"),
         "premature_takeoff_rate": num("premature_takeoff_rate"),
         "disarm_in_hand_rate": num("disarm_in_hand_rate"),
+        "missed_takeoff_rate": num("missed_takeoff_rate"),
+        "failed_launch_rate": num("failed_launch_rate"),
         "runs_n": int(num("runs_n")),
     }
 
