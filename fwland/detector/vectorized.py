@@ -230,6 +230,8 @@ def _fill_landed(
     ``pos`` is constant over long stretches (no ambiguous row in between), where the row of
     ``last_af`` is broadcast instead of gathered.
     """
+    if ok.size == 0:
+        return
     key = np.where(ok, pos, -1)
     edges = np.flatnonzero(np.diff(key)) + 1
     starts = np.concatenate(([0], edges))
@@ -291,14 +293,16 @@ class _Runs:
 
 def landed_runs(landed: BoolArray) -> _Runs:
     """Runs of True in each column of ``landed`` ``(n, P)``, sorted by point then time."""
-    p = landed.shape[1]
+    n, p = landed.shape
+    if n == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return _Runs(empty, empty, empty, empty)
     change = np.flatnonzero(landed[1:] != landed[:-1])
     ck, cp = np.divmod(change, p)
     ck = ck + 1
     rising = landed[ck, cp]
     first = np.flatnonzero(landed[0])
     last = np.flatnonzero(landed[-1])
-    n = landed.shape[0]
     sp = np.concatenate((first, cp[rising]))
     sk = np.concatenate((np.zeros(first.size, dtype=np.int64), ck[rising]))
     ep = np.concatenate((cp[~rising], last))

@@ -40,7 +40,7 @@ class Knobs:
 knobs_st = st.builds(
     Knobs,
     seed=st.integers(0, 2**32 - 1),
-    n=st.one_of(st.integers(1, 100), st.integers(300, 900)),
+    n=st.one_of(st.integers(0, 100), st.integers(300, 900)),
     rate_hz=st.sampled_from([100.0, 50.0]),
     jitter=st.booleans(),
     nan_rate=st.sampled_from([0.0, 0.0, 0.003, 0.02]),

@@ -276,3 +276,30 @@ def test_threshold_comparisons_are_strict() -> None:
     above = float(np.nextafter(np.float32(settled), np.float32(np.inf)))
     out = run(inputs, LNDFW_VELI_MAX=above, COM_DISARM_LAND=-1)
     assert out.landed_raw[-1]
+
+
+def test_time_is_integer_microseconds() -> None:
+    n = 500
+    t = np.cumsum(np.full(n, 0.01)) - 0.01  # accumulated float error, < 1 us
+    air = step(n, 100, 15.0, 0.0)
+    air[:20] = 0.0
+    out = run(cycles(n, t_s=t, airspeed_m_s=air), COM_DISARM_LAND=-1)
+    first_raw = 100 + int(np.argmax(out.landed_raw[100:]))
+    assert int(np.argmax(out.landed[first_raw:])) == 200
+
+
+def test_clamp_can_break_threshold_monotonicity() -> None:
+    """Why the monotonicity property excludes the clamp: the clamp freezes the filters only
+    while landed, so a higher threshold can hold F_as at a higher value than a lower one."""
+    n = 700
+    air = np.zeros(n)
+    air[:100] = 7.0  # F_as -> 7: landed with AIRSPD_MAX 8, flying with 4
+    air[600] = 40.0  # one spike after the clamp
+    waiting = np.zeros(n, dtype=bool)
+    waiting[100:600] = True
+    inputs = cycles(n, airspeed_m_s=air, launch_waiting=waiting)
+    low = run(inputs, LNDFW_AIRSPD_MAX=4.0, LNDFW_TRIG_TIME=0.5, COM_DISARM_LAND=-1)
+    high = run(inputs, LNDFW_AIRSPD_MAX=8.0, LNDFW_TRIG_TIME=0.5, COM_DISARM_LAND=-1)
+    assert high.f_airspeed_m_s[599] == high.f_airspeed_m_s[99] > 6.9  # frozen while clamped
+    assert low.f_airspeed_m_s[599] < 0.5  # decayed until it landed, then frozen
+    assert low.landed[600] and not high.landed[600]

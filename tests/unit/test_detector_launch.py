@@ -58,3 +58,10 @@ def test_dt_is_clamped_to_50_ms() -> None:
     a = np.full(10, 40.0)
     w = launch_waiting(slow, a, np.ones(10, bool), ON)
     assert w[0] and not w[1:].any()
+
+
+def test_first_sample_has_the_upper_dt_clamp() -> None:
+    """Deviation note: PX4's first position-control call sees a huge interval -> 0.05 s."""
+    a = accel((0, 2))
+    w = launch_waiting(T, a, np.ones(T.size, bool), ON)
+    assert w[0] and not w[1:].any()  # 0.05 (not > 0.05), then 0.06 > 0.05
