@@ -5,7 +5,8 @@ Prints, each on its own line as ``name: value`` and measured in this one run:
 - ``grid_21x21_over_single_point``: run_grid time for a 21 x 21 LNDFW_AIRSPD_MAX x
   LNDFW_VELI_MAX grid divided by run_grid time for one point (goal <= 2);
 - ``cycle_points_per_s``: (cycles x points) / s for the 21 x 21 grid;
-- the underlying seconds and the reference's cycles per second for comparison.
+- the underlying seconds (``filter_pass_s``: the parameter-free float32 filter loop that
+  dominates one point) and the reference's cycles per second for comparison.
 
 Usage: ``python scripts/bench_detector.py [--repeat N]``
 """
@@ -14,10 +15,11 @@ from __future__ import annotations
 
 import argparse
 import time
+from collections.abc import Callable
 
 import numpy as np
 
-from fwland.detector import fixedwing
+from fwland.detector import fixedwing, vectorized
 from fwland.detector.inputs import DetectorInputs
 from fwland.params import make_params
 from fwland.seeding import rng
@@ -55,18 +57,20 @@ def synthetic_trace(duration_s: float = DURATION_S, rate_hz: float = RATE_HZ) ->
     )
 
 
-def _best_time(fn: object, repeat: int) -> float:
-    best = float("inf")
+def _interleaved_best(fns: dict[str, Callable[[], object]], repeat: int) -> dict[str, float]:
+    """Best wall time of each function, alternating them so machine load hits all alike."""
+    best = dict.fromkeys(fns, float("inf"))
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()  # type: ignore[operator]
-        best = min(best, time.perf_counter() - t0)
+        for name, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            best[name] = min(best[name], time.perf_counter() - t0)
     return best
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3, help="best of N timings (default 3)")
+    parser.add_argument("--repeat", type=int, default=5, help="best of N timings (default 5)")
     args = parser.parse_args()
     inputs = synthetic_trace()
     base = make_params("px4-1.18")
@@ -76,13 +80,23 @@ def main() -> None:
     }
     points = fixedwing.grid_points(base, grid)
     one = (base,)
-    t_one = _best_time(lambda: fixedwing.run_grid(inputs, one), args.repeat)
-    t_grid = _best_time(lambda: fixedwing.run_grid(inputs, points), args.repeat)
     short = DetectorInputs.from_columns({k: v[:6000] for k, v in inputs.columns().items()})
-    t_ref = _best_time(lambda: fixedwing.run_reference(short, base), 1)
+    prep = vectorized.prepare(inputs, base.profile_data)
+    gate = prep.armed_in & prep.fresh & ~prep.clamp
+    best = _interleaved_best(
+        {
+            "one": lambda: fixedwing.run_grid(inputs, one),
+            "grid": lambda: fixedwing.run_grid(inputs, points),
+            "filters": lambda: vectorized.filter_pass(prep, gate),
+            "reference": lambda: fixedwing.run_reference(short, base),
+        },
+        args.repeat,
+    )
+    t_one, t_grid, t_ref = best["one"], best["grid"], best["reference"]
     print(f"cycles: {inputs.n}")
     print(f"grid_points: {len(points)}")
     print(f"single_point_s: {t_one:.4f}")
+    print(f"filter_pass_s: {best['filters']:.4f}")
     print(f"grid_21x21_s: {t_grid:.4f}")
     print(f"grid_21x21_over_single_point: {t_grid / t_one:.3f}")
     print(f"cycle_points_per_s: {inputs.n * len(points) / t_grid:.4g}")

@@ -6,7 +6,7 @@ import click
 import numpy as np
 
 from fwland.cyclecsv import read_inputs_csv, write_output_csv
-from fwland.detector.fixedwing import DetectorOutput, run_fast
+from fwland.detector.fixedwing import DetectorOutput, rate_note, run_fast
 from fwland.errors import FwlandError
 from fwland.params import make_params, merge_values, parse_assignments, read_params_file
 from fwland.profiles import DEFAULT_PROFILE, get_profile
@@ -62,6 +62,9 @@ def detect_command(
     sets = parse_assignments(assignments, profile)
     params = make_params(profile, merge_values(profile, file_values, sets))
     inputs = read_inputs_csv(input_csv)
+    note = rate_note(inputs, get_profile(profile))
+    if note:
+        click.echo(f"fwland: note: {note}", err=True)
     result = run_fast(inputs, params)
     write_output_csv(output, result)
     click.echo(f"{output}: {_summary(result)} (profile {profile})")

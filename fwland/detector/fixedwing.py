@@ -13,14 +13,22 @@ Two implementations, one truth (DESIGN rule 6):
   gate differs from the shared one are recomputed (see :func:`run_grid`). Property tests prove
   the two forms equal on landed, raw, disarm and armed.
 
-Faithfulness notes and deliberate deviations (each has a test):
+Faithfulness notes and deliberate deviations (tests in tests/unit/test_detector*.py):
 
 - Float arithmetic is IEEE float32 without fused multiply-add (PX4 builds may contract
-  ``a*x + b*u`` into an FMA; the difference is at most one ulp per step).
-- Time is ``round(t_s * 1e6)`` microseconds; delays are ``(uint64)(f32(param) * 1e6f)``.
+  ``a*x + b*u`` into an FMA; the difference is at most one ulp per step). Worked numbers of
+  SPEC 2.5 are reproduced to the 4th decimal.
+- Time is ``round(t_s * 1e6)`` microseconds; delays are ``(uint64)(f32(param) * 1e6f)``, so
+  a 2 s trigger at 100 Hz is exactly 200 cycles (``test_time_is_integer_microseconds``).
 - The local position counts as fresh when ``round(lpos_age_s * 1e6) < timeout`` (PX4:
-  ``hrt_elapsed_time(&lpos.timestamp) < 1_s``); a non-finite age means never received.
+  ``hrt_elapsed_time(&lpos.timestamp) < 1_s``); a non-finite age means never received
+  (``test_stale_local_position_forces_raw_landed_and_freezes``).
 - Inputs are rounded to float32 first (PX4's topics carry float32).
+- The detector steps once per input row; the profile's ``rate_hz`` is what the firmware ran
+  at, and :func:`rate_note` warns when the rows are at another rate (SPEC 2.5).
+- Auto-disarm uses the v1.18 commander rule (:mod:`fwland.detector.commander`) in every
+  profile; after it fires, the detector sees disarmed until the armed input goes False and
+  True again (``test_disarm_freezes_the_detector_until_rearmed``).
 """
 
 from __future__ import annotations
@@ -294,6 +302,24 @@ def _with_armed(c: _Cycle, armed: bool) -> _Cycle:
     if c.armed == armed:
         return c
     return _Cycle(**{**c.__dict__, "armed": armed})
+
+
+def rate_note(inputs: DetectorInputs, profile: Profile) -> str | None:
+    """A warning when the rows are not at the profile's cycle rate (SPEC 2.5), else None.
+
+    The filters step once per row, so running a 50 Hz profile on 100 Hz rows halves every
+    time constant. Tolerance 20 % of the median interval.
+    """
+    if inputs.n < 3:
+        return None
+    rate_hz = 1.0 / float(np.median(np.diff(inputs.t_s)))
+    if abs(rate_hz / profile.rate_hz - 1.0) <= 0.2:
+        return None
+    return (
+        f"rows are at {rate_hz:.4g} Hz but {profile.name} ran its detector at "
+        f"{profile.rate_hz:g} Hz; the filters step once per row, so their time constants "
+        f"scale by {profile.rate_hz / rate_hz:.3g} (resample the input to fix)"
+    )
 
 
 # --- the fast form (implemented in fwland.detector.vectorized) ----------------------------

@@ -60,8 +60,9 @@ def test_detect_applies_profile_params_file_then_set(tmp_path: Path) -> None:
         "detect", str(src), "-o", str(out), "--params", str(pfile), "--set", "COM_DISARM_LAND=1"
     )
     assert code == 0 and "auto-disarm at 8.32 s" in stdout
-    code, stdout, _ = invoke("detect", str(src), "-o", str(out), "--profile", "px4-1.8")
+    code, stdout, stderr = invoke("detect", str(src), "-o", str(out), "--profile", "px4-1.8")
     assert code == 0 and "auto-disarm" not in stdout and "profile px4-1.8" in stdout
+    assert "rows are at 100 Hz but px4-1.8 ran its detector at 50 Hz" in stderr
 
 
 @pytest.mark.parametrize(
