@@ -39,7 +39,7 @@ NO_NAN_COLUMNS = ("t_s", *BOOL_COLUMNS)
 
 def _read_text(path: str | os.PathLike[str]) -> str:
     try:
-        return Path(path).read_text(encoding="utf-8")
+        return Path(path).read_text(encoding="utf-8-sig")  # tolerate a BOM (spreadsheets)
     except FileNotFoundError:
         raise InputFileError(f"{os.fspath(path)}: no such file") from None
     except (OSError, UnicodeDecodeError) as exc:

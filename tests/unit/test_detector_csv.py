@@ -75,3 +75,9 @@ def test_one_hour_at_100_hz_reads_and_detects_in_seconds(tmp_path: Path) -> None
     assert elapsed < 10.0, f"read + detect + write took {elapsed:.1f} s"
     with out.open() as fh:
         assert fh.readline().strip() == ",".join(OUTPUT_COLUMNS)
+
+
+def test_spreadsheet_exports_with_bom_and_crlf_are_read(tmp_path: Path) -> None:
+    path = tmp_path / "excel.csv"
+    path.write_bytes(("\ufeff" + REQUIRED + "\r\n0,1,0,0,0,3,0,0,0,0,0,0\r\n").encode())
+    assert read_inputs_csv(path).airspeed_m_s.tolist() == [3.0]
