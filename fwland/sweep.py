@@ -133,6 +133,7 @@ class SweepPlan:
     airspeed_paths: tuple[str, ...]
     sensor: Any  # SensorConfig
     output_dir: Path
+    skipped_airframes: tuple[str, ...] = ()  # fly none of the requested scenarios
 
     @property
     def n_grid(self) -> int:
@@ -194,6 +195,7 @@ class SweepResult:
     n_runs: int
     n_failed: int
     failures: Mapping[str, int] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
 
 # --------------------------------------------------------------------------------------------
@@ -294,6 +296,7 @@ def plan_sweep(config: SweepConfig) -> SweepPlan:
         list_command="fwland airframes",
     )
     scenarios = _check_scenarios(config, airframes)
+    skipped = tuple(af for af in airframes if af not in scenarios)
     airframes = tuple(af for af in airframes if af in scenarios)
     check_choice(config.sensor, AIRSPEED_SENSORS, what="airspeed sensor", option="--sensor")
     sensor = SensorConfig(airspeed_sensor=config.sensor)
@@ -340,6 +343,7 @@ def plan_sweep(config: SweepConfig) -> SweepPlan:
         paths,
         sensor,
         out_dir,
+        skipped,
     )
 
 
@@ -499,4 +503,7 @@ def run_sweep(config: SweepConfig, progress: ProgressFn | None = None) -> SweepR
         files, summaries, failures = write_reports(plan, store.sorted_records(plan.sort_key))
         store.mark_complete()
     n_failed = sum(failures.values())
-    return SweepResult(out, tuple(files), tuple(summaries), total, n_failed, failures)
+    notes = tuple(
+        f"{af} skipped: it flies none of the requested scenarios" for af in plan.skipped_airframes
+    )
+    return SweepResult(out, tuple(files), tuple(summaries), total, n_failed, failures, notes)

@@ -156,6 +156,8 @@ def sweep_command(quiet: bool, **kw: Any) -> None:
     click.echo(
         f"{result.n_runs} flights, {result.n_failed} failed; reports in {result.output_dir}/"
     )
+    for note in result.notes:
+        click.echo(f"note: {note}")
     for line in summary_lines(result.summaries):
         click.echo(line)
     rules: dict[str, list[str]] = {}
