@@ -27,7 +27,14 @@ from fwland import ulog
 from fwland.detector import fixedwing
 from fwland.detector.inputs import DetectorInputs
 from fwland.errors import FwlandError, ParamError
-from fwland.params import ParamSet, canonical_name, make_params, parse_assignments, parse_grid
+from fwland.params import (
+    ParamSet,
+    canonical_name,
+    make_params,
+    parse_assignments,
+    parse_grid,
+    write_params_file,
+)
 from fwland.profiles import DEFAULT_PROFILE, Profile, get_profile
 
 #: Default match tolerance (s): local position is logged at 10 Hz (0.1 s input lag at most),
@@ -491,8 +498,10 @@ def _num(x: float | None, digits: int, signed: bool = False) -> str:
 
 
 def write_outputs(res: ReplayResult, out_dir: str | Path, *, plot: bool = True) -> list[Path]:
-    """Write detector_inputs.csv, replay.csv, replay.json, grid.csv (with a grid) and
-    replay.png (``plot``) into ``out_dir``, each atomically. Returns the paths written."""
+    """Write detector_inputs.csv, replay.params (the replay's parameters, QGC format),
+    replay.csv, replay.json, grid.csv (with a grid) and replay.png (``plot``) into ``out_dir``,
+    each atomically. Returns the paths written. ``fwland detect detector_inputs.csv --profile P
+    --params replay.params`` reproduces the replay's landed output."""
     from fwland import atomic, cyclecsv
 
     out = Path(out_dir)
@@ -500,10 +509,13 @@ def write_outputs(res: ReplayResult, out_dir: str | Path, *, plot: bool = True) 
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise FwlandError(f"cannot create output directory {out}: {exc.strerror}") from exc
-    paths = [out / "detector_inputs.csv", out / "replay.csv", out / "replay.json"]
+    names = ("detector_inputs.csv", "replay.params", "replay.csv", "replay.json")
+    paths = [out / n for n in names]
     cyclecsv.write_inputs_csv(paths[0], res.inputs)  # atomic itself
-    atomic.atomic_write_text(paths[1], _csv_text_columns(replay_columns(res)))
-    atomic.atomic_write_text(paths[2], json_text(res))
+    values = {p.name: p.value for p in res.param_origins}
+    write_params_file(paths[1], values, profile=res.profile.name)  # atomic itself
+    atomic.atomic_write_text(paths[2], _csv_text_columns(replay_columns(res)))
+    atomic.atomic_write_text(paths[3], json_text(res))
     if res.grid_rows:
         paths.append(out / "grid.csv")
         atomic.atomic_write_text(paths[-1], _csv_text_rows(list(res.grid_rows)))

@@ -66,8 +66,8 @@ def replay_command(
     Reads the detector's inputs from LOG, steps the detector at the firmware's rate holding
     each logged topic's last value, uses the log's own LNDFW_* and COM_DISARM_LAND values
     (unless --set), and prints the reconstructed takeoff/landing times next to the logged
-    ones. Writes detector_inputs.csv (input of `fwland detect`), replay.csv, replay.json,
-    replay.png and, with --grid, grid.csv.
+    ones. Writes detector_inputs.csv (input of `fwland detect`), replay.params (the values
+    used), replay.csv, replay.json, replay.png and, with --grid, grid.csv.
 
     \b
     Examples:
@@ -86,3 +86,7 @@ def replay_command(
     paths = write_outputs(result, target, plot=not no_plot)
     click.echo(format_report(result))
     click.echo("wrote:    " + ", ".join(str(p) for p in paths))
+    click.echo(
+        f"re-run:   fwland detect {target / 'detector_inputs.csv'} --profile "
+        f"{result.profile.name} --params {target / 'replay.params'} -o detect.csv"
+    )

@@ -45,7 +45,10 @@ def test_replay_prints_the_comparison_and_writes_all_files(tmp_path: Path) -> No
     assert "52.485" in takeoff and " ok " in takeoff
     assert "result:   agrees: 1/1 logged transitions reproduced within 0.3 s, 0 extra" in out
     names = sorted(p.name for p in (tmp_path / "r").iterdir())
-    assert names == ["detector_inputs.csv", "replay.csv", "replay.json", "replay.png"]
+    assert names == [
+        "detector_inputs.csv", "replay.csv", "replay.json", "replay.params", "replay.png"
+    ]  # fmt: skip
+    assert "re-run:   fwland detect " in out and "--profile px4-1.11 --params " in out
     assert (tmp_path / "r" / "replay.png").read_bytes()[:4] == b"\x89PNG"
     doc = json.loads((tmp_path / "r" / "replay.json").read_text())
     assert doc["agrees"] is True and doc["params"]["LNDFW_VEL_Z_MAX"]["origin"] == "log"
@@ -70,7 +73,7 @@ def test_detector_inputs_csv_is_readable_by_fwland_detect(tmp_path: Path) -> Non
     assert code == 0, err
     code, _, err = run(
         "detect", str(tmp_path / "detector_inputs.csv"), "--profile", "px4-1.11",
-        "--set", "LNDFW_VEL_Z_MAX=3", "-o", str(tmp_path / "detect.csv"),
+        "--params", str(tmp_path / "replay.params"), "-o", str(tmp_path / "detect.csv"),
     )  # fmt: skip
     assert code == 0, err
     rows = (tmp_path / "detect.csv").read_text().splitlines()

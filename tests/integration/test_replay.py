@@ -102,7 +102,10 @@ def test_outputs_are_written_and_detector_inputs_round_trip(
     from fwland import cyclecsv
 
     paths = replay.write_outputs(base, tmp_path, plot=False)
-    assert [p.name for p in paths] == ["detector_inputs.csv", "replay.csv", "replay.json"]
+    assert [p.name for p in paths] == [
+        "detector_inputs.csv", "replay.params", "replay.csv", "replay.json"
+    ]  # fmt: skip
+    assert "LNDFW_VEL_Z_MAX\t3" in (tmp_path / "replay.params").read_text()
     back = cyclecsv.read_inputs_csv(tmp_path / "detector_inputs.csv")
     np.testing.assert_allclose(back.vx_m_s, base.inputs.vx_m_s, rtol=1e-6, atol=1e-9)
     again = fixedwing.run_reference(back, base.params)
