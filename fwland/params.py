@@ -533,3 +533,24 @@ def write_params_file(
     finally:
         if tmp is not None and os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def format_table(params: ParamSet) -> str:
+    """The ``fwland params`` table: name, value, default, range, unit, description."""
+    profile = params.profile_data
+    rows = [("name", "value", "default", "range", "description")]
+    for name, spec in param_specs(params.profile).items():
+        shown = name + (f" (alias {', '.join(spec.aliases)})" if spec.aliases else "")
+        rows.append((shown, _fmt(params[name]), _fmt(spec.default), spec.range_text(), spec.doc))
+    widths = [max(len(r[i]) for r in rows) for i in range(4)]
+    lines = [
+        f"profile {profile.name}: PX4 {profile.px4_release}, {profile.rate_hz:g} Hz; "
+        f"{profile.notes}"
+    ]
+    if profile.fixed_trig_time_s is not None:
+        lines.append(f"landed trigger time fixed at {profile.fixed_trig_time_s:g} s")
+    for r in rows:
+        lines.append(
+            "  ".join(c.ljust(w) for c, w in zip(r[:4], widths, strict=True)) + "  " + r[4]
+        )
+    return "\n".join(lines)
