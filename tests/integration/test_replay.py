@@ -218,3 +218,20 @@ def test_explicit_profile_is_used_and_the_mismatch_noted() -> None:
     # airspeed is valid (physical sensor, fresh) throughout, so the 0.7 factor never applies
     # and px4-1.18 reaches the same takeoff on this log
     assert res.agrees and res.matches[0].diff_s == pytest.approx(0.061, abs=0.002)
+
+
+@needs_log
+def test_running_the_filters_at_the_wrong_rate_misses_the_tolerance() -> None:
+    """SPEC 10: step at the firmware's rate, never at the logged one. The same log resampled at
+    the 10 Hz logging rate of local position puts the takeoff ~2.25 s late; at 50 Hz ~0.39 s."""
+    data = ulog.read_ulog(LOG)
+    params = make_params("px4-1.11", {"LNDFW_VEL_Z_MAX": 3.0})
+    late = {}
+    for rate_hz in (10.0, 50.0, 100.0):
+        inp = ulog.resample(data.topics, rate_hz, physical_airspeed_only=False)
+        out = fixedwing.run_reference(inp, params)
+        (tr,) = ulog.transitions_from_series(out.t_s, out.landed, "x")
+        late[rate_hz] = tr.t_s - LOGGED_TAKEOFF_S
+    assert late[10.0] == pytest.approx(2.25, abs=0.05)
+    assert late[50.0] == pytest.approx(0.39, abs=0.02)
+    assert abs(late[100.0]) <= 0.3

@@ -230,3 +230,69 @@ def test_importing_ulog_and_replay_loads_neither_pyulog_nor_matplotlib() -> None
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+class _FakeMessage:
+    def __init__(self, t_us: int, text: str) -> None:
+        self.timestamp, self.message = t_us, text
+
+
+class _FakeULog:
+    def __init__(self, *messages: _FakeMessage) -> None:
+        self.logged_messages = list(messages)
+
+
+def test_commander_messages_are_the_reference_without_vehicle_land_detected() -> None:
+    fake = _FakeULog(
+        _FakeMessage(1_000_000, "[logger] started"),
+        _FakeMessage(53_488_000, "[commander] Takeoff detected"),
+        _FakeMessage(90_000_000, "Landing detected"),
+    )
+    notes: list[str] = []
+    ref = ulog._reference({}, fake, 1_000_000, topics(), notes)
+    assert ref.source == "commander messages" and ref.initial_landed is True
+    assert [(tr.t_s, tr.kind) for tr in ref.transitions] == [(52.488, "takeoff"), (89.0, "landing")]
+    assert "reference from commander messages" in notes[0]
+    none = ulog._reference({}, _FakeULog(), 0, topics(), notes)
+    assert (
+        none.source == "none" and none.initial_landed is None and "nothing to compare" in notes[-1]
+    )
+
+
+def _table(t_us: list[int], **fields: list[float]) -> dict[str, np.ndarray]:
+    return {
+        "timestamp": np.array(t_us, dtype=np.uint64),
+        **{k: np.array(v) for k, v in fields.items()},
+    }
+
+
+def test_fallback_topics_are_used_and_noted() -> None:
+    t = [0, 10_000, 20_000]
+    z = [0.0, 0.0, 0.0]
+    tables = {
+        ("vehicle_local_position", 0): _table(t, vx=z, vy=z, vz=z),
+        ("sensor_combined", 0): _table(
+            t,
+            **{f"accelerometer_m_s2[{i}]": z for i in range(3)},
+            **{f"gyro_rad[{i}]": z for i in range(3)},
+        ),
+        ("vehicle_status", 0): _table(t, arming_state=[1, 2, 2]),
+        ("airspeed", 0): _table(t, true_airspeed_m_s=[1.0, 2.0, 3.0]),
+    }
+    notes: list[str] = []
+    tp = ulog._topics(Path("x.ulg"), tables, 0, notes)
+    assert tp.accel.source == "sensor_combined.accelerometer_m_s2"
+    assert tp.gyro.source == "sensor_combined.gyro_rad"
+    assert tp.armed is not None and tp.armed.values["armed"].tolist() == [0.0, 1.0, 1.0]
+    assert tp.airspeed is not None and tp.airspeed.source == "airspeed.true_airspeed_m_s"
+    joined = " | ".join(notes)
+    for phrase in (
+        "vehicle_acceleration not logged",
+        "vehicle_angular_velocity not logged",
+        "armed from vehicle_status",
+        "airspeed from the raw airspeed topic",
+    ):
+        assert phrase in joined
+    del tables[("sensor_combined", 0)]
+    with pytest.raises(InputFileError, match="no acceleration in the log"):
+        ulog._topics(Path("x.ulg"), tables, 0, [])
