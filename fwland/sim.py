@@ -48,6 +48,8 @@ SLUGFT2_KGM2 = SLUG_KG * FT_M * FT_M
 #: WGS84 radii of curvature at the equator (the runs start at lat = lon = 0).
 R_MERIDIAN_M = 6335439.327
 R_PRIME_M = 6378137.0
+#: WGS84 Earth rotation rate.
+EARTH_RATE_RAD_S = 7.292115e-5
 #: SPEC 7 rest thresholds.
 REST_GROUNDSPEED_M_S = 0.1
 REST_VZ_M_S = 0.05
@@ -791,6 +793,8 @@ def simulate(
     n_max = math.ceil(plan.t_max_s * rate_hz) + 1
     gust = gust_series_m_s(draw, n_max, rate_hz)
     rec = _fly(sess, plan, wind0, gust, (sub, div), rate_hz, timeout_s)
-    g_m_s2 = sess.get("accelerations/gravity-ft_sec2") * FT_M
+    # JSBSim's gravitation minus the centrifugal term of Earth's rotation at the equator, so that
+    # a vehicle at rest has zero kinematic acceleration (JSBSim integrates in the ECI frame).
+    g_m_s2 = sess.get("accelerations/gravity-ft_sec2") * FT_M - EARTH_RATE_RAD_S**2 * R_PRIME_M
     mass_kg = sess.get("inertia/mass-slugs") * SLUG_KG
     return _build_trace(draw, plan, rec, rate_hz, g_m_s2, mass_kg, sub)

@@ -157,3 +157,16 @@ def test_contact_loads_carry_the_weight_at_rest(airframe: str) -> None:
     at_rest = tr.t_s >= tr.t_rest_s
     total = tr.contact_load_n[at_rest].sum(axis=1)
     assert total == pytest.approx(get_airframe(airframe).mass_kg * 9.78, rel=0.02)
+
+
+@pytest.mark.parametrize("airframe", sorted(AIRFRAMES))
+def test_kinematic_acceleration_is_the_derivative_of_velocity(airframe: str) -> None:
+    tr = _nominal(airframe, "approach")
+    air = np.flatnonzero(tr.airborne)[10:-10]
+    for a, v in (
+        (tr.a_north_m_s2, tr.v_north_m_s),
+        (tr.a_east_m_s2, tr.v_east_m_s),
+        (tr.a_down_m_s2, tr.v_down_m_s),
+    ):
+        assert np.abs(np.gradient(v, tr.t_s)[air] - a[air]).max() < 0.02
+        assert np.abs(a[tr.t_s >= tr.t_rest_s]).max() < 0.01
