@@ -83,12 +83,13 @@ def last_false_index(values: BoolArray) -> IntArray:
 
 
 def earliest_elapsed_index(t_us: IntArray, delay_us: int) -> IntArray:
-    """For each row k, the last index j with ``t_us[j] + delay_us <= t_us[k]``, at least 0.
+    """For each row k, the last index j <= k with ``t_us[j] + delay_us <= t_us[k]``, at least 0.
 
     With it, "a run of True that started at row s has lasted ``delay_us`` at row k" is
     ``s <= earliest_elapsed_index[k]`` (see :func:`rise_delayed`).
     """
     j = np.searchsorted(t_us, t_us - np.int64(delay_us), side="right") - 1
+    j = np.minimum(j, np.arange(t_us.shape[0]))  # equal timestamps: never look ahead of k
     return np.maximum(j, 0).astype(np.int64)
 
 

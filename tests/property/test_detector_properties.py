@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 
 from fwland.detector import vectorized
 from fwland.detector.fixedwing import run_fast, run_grid, run_reference
+from fwland.detector.hysteresis import hysteresis_reference, rise_delayed
 from fwland.detector.inputs import DetectorInputs
 from fwland.params import ParamSet, make_params
 from fwland.profiles import PROFILES
@@ -262,3 +263,21 @@ def test_grid_equals_reference_through_auto_disarm(
     inputs = make_trace(knobs)
     points = data.draw(st.lists(disarm_point_st(profile), min_size=1, max_size=5))
     assert_grid_equals_reference(inputs, points)
+
+
+@settings(max_examples=60)
+@given(
+    values=st.lists(st.booleans(), min_size=0, max_size=200),
+    steps=st.lists(st.integers(0, 30_000), min_size=200, max_size=200),
+    delays=st.lists(st.one_of(st.just(0), st.integers(0, 300_000)), min_size=1, max_size=4),
+)
+def test_array_hysteresis_equals_px4_hysteresis(
+    values: list[bool], steps: list[int], delays: list[int]
+) -> None:
+    """``rise_delayed`` (landed hysteresis over a grid) equals the scalar PX4 Hysteresis,
+    including repeated timestamps (zero steps)."""
+    v = np.array(values, dtype=bool)
+    t = np.cumsum(np.array(steps[: v.size], dtype=np.int64))
+    grid = rise_delayed(np.repeat(v[:, None], len(delays), axis=1), t, np.array(delays))
+    for j, d in enumerate(delays):
+        np.testing.assert_array_equal(grid[:, j], hysteresis_reference(v, t, True, 0, d))
