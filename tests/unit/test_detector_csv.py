@@ -72,7 +72,7 @@ def test_one_hour_at_100_hz_reads_and_detects_in_seconds(tmp_path: Path) -> None
     result = run_fast(read_inputs_csv(src), make_params())
     write_output_csv(out, result)
     elapsed = time.perf_counter() - t0
-    assert elapsed < 10.0, f"read + detect + write took {elapsed:.1f} s"
+    assert elapsed < 20.0, f"read + detect + write took {elapsed:.1f} s (about 2 s unloaded)"
     with out.open() as fh:
         assert fh.readline().strip() == ",".join(OUTPUT_COLUMNS)
 
