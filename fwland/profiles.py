@@ -181,3 +181,15 @@ def get_profile(name: str) -> Profile:
             f"unknown detector profile {name!r}; valid profiles: {valid} "
             f"(default {DEFAULT_PROFILE})"
         ) from None
+
+
+def profiles_table() -> str:
+    """One line per profile: name, PX4 release, detector rate, notes (``fwland params``)."""
+    width = max(len(p.name) for p in PROFILES.values())
+    lines = []
+    for p in PROFILES.values():
+        default = " (default)" if p.name == DEFAULT_PROFILE else ""
+        lines.append(
+            f"{p.name.ljust(width)}  PX4 {p.px4_release}, {p.rate_hz:g} Hz{default}: {p.notes}"
+        )
+    return "\n".join(lines)

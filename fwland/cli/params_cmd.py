@@ -12,7 +12,7 @@ from fwland.params import (
     read_params_file,
     write_params_file,
 )
-from fwland.profiles import DEFAULT_PROFILE, get_profile
+from fwland.profiles import DEFAULT_PROFILE, get_profile, profiles_table
 
 HELP = """List the PX4 parameters fwland models (LNDFW_*, COM_DISARM_*, FW_LAUN_*), or write a
 .params file QGroundControl can load.
@@ -21,6 +21,7 @@ HELP = """List the PX4 parameters fwland models (LNDFW_*, COM_DISARM_*, FW_LAUN_
 Examples:
   fwland params                                   # the px4-1.18 table
   fwland params --profile px4-1.8                 # the 2017-2018 defaults and ranges
+  fwland params --list-profiles                   # px4-1.18, px4-1.8, px4-1.11
   fwland params --set LNDFW_AIRSPD_MAX=8 -o fw.params
   fwland params --params vehicle.params --set LNDFW_VELI_MAX=4 -o vehicle_new.params
 
@@ -41,6 +42,7 @@ same acceleration threshold in every profile.
 @click.option("-o", "--output", metavar="OUT.params", help="Write a .params file here.")
 @click.option("--vehicle-id", type=int, default=None, help="Vehicle-Id of new lines [1].")
 @click.option("--component-id", type=int, default=None, help="Component-Id of new lines [1].")
+@click.option("--list-profiles", is_flag=True, help="List the detector profiles and exit.")
 def params_command(
     profile: str,
     params_file: str | None,
@@ -48,7 +50,11 @@ def params_command(
     output: str | None,
     vehicle_id: int | None,
     component_id: int | None,
+    list_profiles: bool,
 ) -> None:
+    if list_profiles:
+        click.echo(profiles_table())
+        return
     get_profile(profile)
     base = read_params_file(params_file, profile) if params_file else None
     if base is not None and base.unknown:

@@ -79,3 +79,10 @@ def test_params_errors_are_one_line_exit_2(tmp_path: Path) -> None:
 def test_params_help_has_examples() -> None:
     code, out, _ = invoke("params", "--help")
     assert code == 0 and "fwland params --set LNDFW_AIRSPD_MAX=8 -o fw.params" in out
+
+
+def test_list_profiles() -> None:
+    code, out, _ = invoke("params", "--list-profiles")
+    lines = out.splitlines()
+    assert code == 0 and [ln.split()[0] for ln in lines] == ["px4-1.18", "px4-1.8", "px4-1.11"]
+    assert "(default)" in lines[0] and "50 Hz" in lines[1]
