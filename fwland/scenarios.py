@@ -285,6 +285,7 @@ def nominal_draw(airframe: str, scenario: str, **overrides: Value) -> ScenarioDr
             throw_duration_s=0.3,
             release_pitch_deg=10.0,
             release_speed_factor=af.hand_launch_speed_m_s / af.stall_speed_m_s,
+            launch_detection_on=True,  # PX4's textbook hand launch (auto takeoff)
             motor_delay_s=0.0,
         )
     elif scenario == "ground_wind":
