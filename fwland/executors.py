@@ -515,7 +515,7 @@ class DaskExecutor:
                     n_workers=self.jobs,
                     threads_per_worker=1,
                     processes=True,
-                    dashboard_address=None,
+                    dashboard_address=":0",  # any free port: 8787 may be taken
                     silence_logs=logging.CRITICAL,
                     preload=["fwland.executors"],  # runs dask_setup() in each worker
                 )
@@ -560,6 +560,9 @@ class DaskExecutor:
             submit_more()
             while in_flight:
                 fut = next(done)
+                if fut.status in ("lost", "pending"):  # result lost with a dead worker:
+                    done.add(fut)  # the scheduler recomputes it (deterministic, same result)
+                    continue
                 task = in_flight.pop(fut)
                 outcome = self._outcome(fut)
                 fut.release()
@@ -573,9 +576,13 @@ class DaskExecutor:
                 self.close()
 
     def _outcome(self, fut: Any) -> Any:
-        if fut.status == "finished":
-            return fut.result()
-        exc = fut.exception()
+        """The task's result, or a TaskFailure for a dead worker, a lost or cancelled future."""
+        try:
+            if fut.status == "finished":
+                return fut.result()
+            exc = fut.exception()
+        except Exception as lost:  # cancelled (e.g. the scheduler restarted) or unreachable
+            return TaskFailure("exception", f"dask lost the task: {_exception_reason(lost)}")
         if isinstance(exc, self._distributed.KilledWorker):
             return TaskFailure(
                 "worker_died", f"dask worker process died running it ({_exception_reason(exc)})"

@@ -73,6 +73,7 @@ def test_missing_dask_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_an_existing_scheduler_by_address(dask_ex: DaskExecutor) -> None:
     list(dask_ex.imap_unordered(square, [1]))  # its cluster is up
+    dask_ex._client.wait_for_workers(2, timeout=60)  # a worker killed above may be restarting
     address = dask_ex._cluster.scheduler_address  # stands in for a remote `dask scheduler`
     with DaskExecutor(scheduler=address) as ex:
         assert dict(ex.imap_unordered(fail_on_three, range(5))) == {
@@ -84,3 +85,17 @@ def test_an_existing_scheduler_by_address(dask_ex: DaskExecutor) -> None:
         }
         assert ex.jobs == 2  # the cluster's size, not --jobs
     assert dict(dask_ex.imap_unordered(square, [3])) == {3: 9}  # the cluster is left running
+
+
+def test_a_lost_future_is_a_failure(dask_ex: DaskExecutor) -> None:
+    from distributed.client import FutureCancelledError
+
+    class Lost:
+        status = "cancelled"
+
+        def exception(self) -> BaseException:
+            raise FutureCancelledError(key="k", reason="scheduler-restart")
+
+    failure = dask_ex._outcome(Lost())
+    assert isinstance(failure, TaskFailure) and failure.kind == "exception"
+    assert failure.reason.startswith("dask lost the task: FutureCancelledError")
