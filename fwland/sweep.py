@@ -14,10 +14,13 @@ Tiers, each reusing what is upstream of it:
 
 Finished runs are appended to the run store (:mod:`fwland.runstore`) as they complete (safe
 against a killed process; ``resume=True`` continues). The reports are then streamed from the
-store in a fixed order (airframe, scenario, draw) by :func:`write_reports` (rows go straight
-to disk; only the per-point delay arrays needed for quantiles are held), atomically, with the
-``<airframe>.json`` completion marker last. A failed run (exception, timeout, dead worker) is
-a row with its reason, counted in the summary; the sweep goes on.
+store in a fixed order (airframe, scenario, draw) by :func:`fwland.report.write_reports`: rows
+go straight to disk, only the per-point delay arrays needed for quantiles are held; files are
+written atomically, the ``<airframe>.json`` completion marker last. A failed run (exception,
+timeout, dead worker) is a row with its reason, counted in the summary; the sweep goes on.
+
+Library use: the local process pool starts workers with ``spawn``, so a script calling
+:func:`run_sweep` needs the usual ``if __name__ == "__main__":`` guard.
 """
 
 from __future__ import annotations
@@ -379,14 +382,13 @@ def _points(
     base_values: tuple[tuple[str, float], ...],
     names: tuple[str, ...],
     point_values: tuple[tuple[float, ...], ...],
-) -> tuple[Any, tuple[Any, ...], Any]:
-    """(base ParamSet, point ParamSets, COM_DISARM_LAND per point), built once per process."""
+) -> tuple[Any, tuple[Any, ...]]:
+    """(base ParamSet, point ParamSets), built once per worker process."""
     from fwland.params import make_params
 
     base = make_params(profile, dict(base_values))
     points = tuple(base.with_values(dict(zip(names, v, strict=True))) for v in point_values)
-    disarm = np.array([float(p["COM_DISARM_LAND"]) for p in points])
-    return base, points, disarm
+    return base, points
 
 
 def evaluate_trace(
@@ -428,9 +430,7 @@ def run_sim_point(task: SimTask) -> dict[str, Any]:
 
     t0 = time.perf_counter()
     maybe_inject(task.key)
-    base, points, _disarm = _points(
-        task.profile, task.base_values, task.grid_names, task.point_values
-    )
+    base, points = _points(task.profile, task.base_values, task.grid_names, task.point_values)
     trace = simulate(draw_scenario(task.airframe, task.scenario, task.seed, task.draw_index))
     out: dict[str, Any] = {"flags": {}, "metrics": {}}
     for path in task.airspeed_paths:
