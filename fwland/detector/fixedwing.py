@@ -337,12 +337,11 @@ def grid_points(base: ParamSet, grid: Mapping[str, Sequence[float]]) -> tuple[Pa
 def run_grid(inputs: DetectorInputs, points: Sequence[ParamSet]) -> GridOutput:
     """Evaluate every parameter point on one trace; equal, exactly, to :func:`run_reference`.
 
-    ``points`` must share one profile. Returns :class:`GridOutput` with ``(n, P)`` arrays
-    (column-major views: ``out.landed[:, p]`` is contiguous). The filters run once for the
-    trace; thresholds, hysteresis and auto-disarm are vectorised over the grid, touching each
-    (cycle, point) cell only a few times. Points whose auto-disarm is followed by a re-arm,
-    whose clamp meets landed False, or with COM_DISARM_PRFLT > 0 change their own filter gate;
-    they are recomputed one by one (rare in practice).
+    ``points`` must share one profile. Returns :class:`GridOutput` with ``(n, P)`` bool arrays
+    (C order). The filters run once for the trace; thresholds, hysteresis and auto-disarm
+    are vectorised over the grid, touching each (cycle, point) cell only a few times. Points
+    whose auto-disarm is followed by a re-arm, or whose clamp meets landed False, change their
+    own filter gate; they are recomputed one by one with the reference (rare in practice).
     """
     from fwland.detector import vectorized
 

@@ -17,12 +17,12 @@ How it stays exact and cheap:
 4. Auto-disarm is computed from each point's landed runs (a handful of events), not per cycle.
 5. Feedback: an auto-disarm freezes the filters until re-arm, and the clamp only holds while
    landed. A disarm with no later re-arm is patched exactly (from the next cycle the
-   detector is disarmed: raw and landed stay True). Points whose own gate would differ
-   otherwise (re-arm after a disarm, clamp meeting landed False, COM_DISARM_PRFLT > 0) are
-   recomputed with the reference.
+   detector is disarmed: raw True, filters frozen). Points whose own gate would differ
+   otherwise (re-arm after a disarm, clamp meeting landed False) are recomputed with the
+   reference.
 
-Internally arrays are ``(P, n)`` (one contiguous row per point); the outputs are their
-transposes, shape ``(n, P)``.
+Arrays are ``(n, P)``, C order: one row per cycle, so the common row operations (broadcast
+fills, row gathers, the landed-run diff) are contiguous.
 """
 
 from __future__ import annotations
@@ -321,7 +321,7 @@ def landed_runs(landed: BoolArray) -> _Runs:
 def first_disarm(
     runs: _Runs, armed: BoolArray, t_us: IntArray, disarm_land_s: FloatArray, n_points: int
 ) -> IntArray:
-    """First auto-disarm cycle per point (-1: none), COM_DISARM_PRFLT <= 0 (SPEC 3).
+    """First landing auto-disarm (COM_DISARM_LAND) cycle per point, -1: none (SPEC 3).
 
     A landed run starting at ``s`` while armed can disarm only if the landed True -> False
     before it (a takeoff) happened in the same armed period; it fires at the first cycle
@@ -351,6 +351,44 @@ def first_disarm(
     return out
 
 
+def first_preflight_disarm(
+    runs: _Runs, landed_first: BoolArray, armed: BoolArray, t_us: IntArray, prflt_s: FloatArray
+) -> IntArray:
+    """First COM_DISARM_PRFLT disarm per point (-1: none), SPEC 3.
+
+    From each arming edge ``a0`` the hysteresis is fed True with delay COM_DISARM_PRFLT until
+    the first takeoff; it fires at the first cycle ``COM_DISARM_PRFLT`` after ``a0`` if that
+    comes before the takeoff and before the vehicle is disarmed. A takeoff (cycle ``x``) with
+    COM_DISARM_LAND > 0 feeds the hysteresis False, so the landing rule starts afresh; with
+    COM_DISARM_LAND <= 0 nothing feeds it after the takeoff.
+    """
+    n, p = armed.shape[0], prflt_s.shape[0]
+    out = np.full(p, -1, dtype=np.int64)
+    on = prflt_s.astype(np.float32) > 0
+    if n == 0 or not on.any():
+        return out
+    fell = runs.end < n  # run ends are landed True -> False cycles
+    boot = np.flatnonzero(~landed_first)  # landed False at cycle 0: fell from the boot state
+    stride = n + 1
+    keys = np.sort(
+        np.concatenate((runs.p[fell] * stride + runs.end[fell], boot * stride)).astype(np.int64)
+    )
+    base = np.arange(p, dtype=np.int64) * stride
+    delay = np.array([seconds_to_us(v) if v > 0 else 0 for v in prflt_s], dtype=np.int64)
+    prev = np.concatenate(([False], armed[:-1]))
+    nxt_off = np.where(~armed, np.arange(n), n)
+    arm_end = np.minimum.accumulate(nxt_off[::-1])[::-1]
+    for a0 in np.flatnonzero(armed & ~prev).tolist():
+        i = np.searchsorted(keys, base + a0)
+        nxt = keys[np.minimum(i, keys.size - 1)] if keys.size else np.full(p, -1)
+        has = (i < keys.size) & (nxt < base + stride)
+        first_takeoff = np.where(has, nxt - base, n)
+        kp = np.searchsorted(t_us, t_us[a0] + delay, side="left")
+        fire = on & (out < 0) & (kp < np.minimum(arm_end[a0], first_takeoff))
+        out[fire] = kp[fire]
+    return out
+
+
 @dataclass(frozen=True)
 class GridChunk:
     """Outputs ``(n, P)`` for a chunk of points and which points are exact."""
@@ -362,16 +400,27 @@ class GridChunk:
     exact: BoolArray  # (P,)
 
 
-def _apply_disarms(chunk: GridChunk, kd: IntArray, armed_in: BoolArray) -> None:
-    """Patch the cycles after each point's first disarm (no re-arm follows, checked)."""
+def _apply_disarms(chunk: GridChunk, kd: IntArray, t_us: IntArray, trig_us: IntArray) -> None:
+    """Patch the cycles after each point's first disarm (no re-arm follows, checked).
+
+    From the next cycle the detector is disarmed: raw True, filters frozen. A landing
+    disarm fires while landed, so landed stays True; a pre-flight disarm can fire while
+    landed is False, and then landed rises once the raw-True run has lasted the trigger time.
+    """
     fired = np.flatnonzero(kd >= 0)
     if fired.size == 0:
         return
+    n = t_us.shape[0]
     chunk.disarm[kd[fired], fired] = True
+    rise = np.zeros(kd.shape[0], dtype=np.int64)  # landed from this cycle on (after kd)
+    for j in fired[~chunk.landed[kd[fired], fired]].tolist():
+        falses = np.flatnonzero(~chunk.raw[: kd[j] + 1, j])
+        start = int(falses[-1]) + 1 if falses.size else 0
+        rise[j] = np.searchsorted(t_us, t_us[start] + trig_us[j], side="left") if start else 0
     k0 = int(kd[fired].min()) + 1
-    after = np.arange(k0, armed_in.shape[0])[:, None] > kd[None, :]
-    after &= (kd >= 0)[None, :]
-    chunk.landed[k0:] |= after  # disarmed from the next cycle: raw, landed True, filters frozen
+    rows = np.arange(k0, n)[:, None]
+    after = (rows > kd[None, :]) & (kd >= 0)[None, :]
+    chunk.landed[k0:] = np.where(after, rows >= rise[None, :], chunk.landed[k0:])
     chunk.raw[k0:] |= after
     chunk.armed[k0:] &= ~after
 
@@ -380,9 +429,14 @@ def evaluate(prep: Prepared, filt: Filters, gate: BoolArray, pts: Sequence[Param
     """Thresholds, hysteresis and auto-disarm for ``pts`` on filters computed with ``gate``."""
     n, p = gate.shape[0], len(pts)
     raw, landed = raw_and_landed(prep, filt, gate, pts)
-    exact = np.array([not F32(q["COM_DISARM_PRFLT"]) > 0 for q in pts], dtype=np.bool_)
+    exact = np.ones(p, dtype=np.bool_)
     cdl = np.array([q["COM_DISARM_LAND"] for q in pts], dtype=np.float64)
-    kd = first_disarm(landed_runs(landed), prep.armed_in, prep.t_us, cdl, p)
+    prflt = np.array([q["COM_DISARM_PRFLT"] for q in pts], dtype=np.float64)
+    runs = landed_runs(landed)
+    kd = first_disarm(runs, prep.armed_in, prep.t_us, cdl, p)
+    if n:
+        kp = first_preflight_disarm(runs, landed[0], prep.armed_in, prep.t_us, prflt)
+        kd = np.where((kp >= 0) & ((kd < 0) | (kp < kd)), kp, kd)
     rearm = np.flatnonzero(prep.armed_in[1:] & ~prep.armed_in[:-1]) + 1
     last_rearm = int(rearm[-1]) if rearm.size else -1
     exact &= ~((kd >= 0) & (last_rearm > kd))  # frozen filters would resume: recompute
@@ -390,7 +444,8 @@ def evaluate(prep: Prepared, filt: Filters, gate: BoolArray, pts: Sequence[Param
     armed = np.empty((n, p), dtype=np.bool_)
     armed[:] = prep.armed_in[:, None]
     chunk = GridChunk(landed, raw, np.zeros((n, p), dtype=np.bool_), armed, exact)
-    _apply_disarms(chunk, kd, prep.armed_in)
+    trig_us = np.array([seconds_to_us(trigger_time_s(q)) for q in pts], dtype=np.int64)
+    _apply_disarms(chunk, kd, prep.t_us, trig_us)
     rows = np.flatnonzero(prep.clamp & prep.armed_in & prep.fresh)
     if rows.size:
         prev = np.ones((rows.size, p), dtype=np.bool_)
