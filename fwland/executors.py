@@ -477,6 +477,29 @@ def _import_distributed() -> Any:
     return distributed
 
 
+def _check_remote_workers(client: Any, scheduler: str) -> None:
+    """Every worker of a remote cluster runs this fwland version (else each run would fail)."""
+    from fwland import __version__
+
+    def probe() -> str:  # nested: cloudpickle sends it by value, so a worker without fwland
+        try:  # answers instead of failing to unpickle it
+            import fwland
+        except ImportError:
+            return "not installed"
+        return str(fwland.__version__)
+
+    found = client.run(probe, on_error="return")
+    bad = {addr: v for addr, v in found.items() if v != __version__}
+    if bad:
+        addr, v = next(iter(bad.items()))
+        v = v if isinstance(v, str) else _exception_reason(v)
+        raise FwlandError(
+            f"--scheduler {scheduler}: {len(bad)} of {len(found)} dask workers do not run fwland "
+            f"{__version__} (e.g. {addr}: {v}); install the same version on every worker: "
+            f'pip install "fwland[dask]=={__version__}"'
+        )
+
+
 class DaskExecutor:
     """Runs tasks on a dask.distributed cluster: ``scheduler`` address, or a local cluster."""
 
@@ -533,6 +556,11 @@ class DaskExecutor:
                 ) from None
             n = len(self._client.scheduler_info().get("workers", {}))
             self.jobs = max(n, 1)
+            try:
+                _check_remote_workers(self._client, self.scheduler)
+            except BaseException:
+                self.close()
+                raise
         return self._client
 
     def imap_unordered(

@@ -235,8 +235,9 @@ class RunStore:
         path = store_path(out)
         records = path / RECORDS_NAME
         manifest = _read_manifest(path)
-        if (manifest is not None or records.exists()) and not (path / COMPLETE_NAME).exists():
-            n = len(_scan(records).index)
+        unfinished = manifest is not None and not (path / COMPLETE_NAME).exists()
+        n = len(_scan(records).index) if unfinished else 0
+        if n > 0:  # an interrupted sweep with nothing stored yet has nothing to lose
             started = f", started {manifest['created_utc']}" if manifest else ""
             raise FwlandError(
                 f"{out} holds an interrupted sweep ({n} runs done{started}): continue it with "

@@ -99,3 +99,21 @@ def test_a_lost_future_is_a_failure(dask_ex: DaskExecutor) -> None:
     failure = dask_ex._outcome(Lost())
     assert isinstance(failure, TaskFailure) and failure.kind == "exception"
     assert failure.reason.startswith("dask lost the task: FutureCancelledError")
+
+
+def test_remote_workers_must_run_the_same_fwland(
+    dask_ex: DaskExecutor, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    list(dask_ex.imap_unordered(square, [1]))  # its cluster is up
+    dask_ex._client.wait_for_workers(2, timeout=60)
+    import fwland
+
+    theirs = fwland.__version__
+    monkeypatch.setattr(fwland, "__version__", "9.9.9")  # this client is "newer"
+    ex = DaskExecutor(scheduler=dask_ex._cluster.scheduler_address)
+    with pytest.raises(
+        FwlandError,
+        match=rf"2 of 2 dask workers do not run fwland 9.9.9 \(e.g. tcp://.*: {theirs}\)",
+    ):
+        list(ex.imap_unordered(square, [1]))
+    assert ex._client is None  # closed again

@@ -95,6 +95,12 @@ def test_a_new_sweep_refuses_to_overwrite_an_interrupted_one(tmp_path: Path) -> 
         RunStore.open(tmp_path, SETTINGS, resume=False)
 
 
+def test_an_interrupted_sweep_with_no_runs_stored_may_be_overwritten(tmp_path: Path) -> None:
+    RunStore.open(tmp_path, SETTINGS, resume=False).close()  # e.g. failed before any run ended
+    with RunStore.open(tmp_path, {**SETTINGS, "runs": 5}, resume=False) as store:
+        assert len(store) == 0
+
+
 def test_a_finished_sweep_may_be_overwritten(tmp_path: Path) -> None:
     with RunStore.open(tmp_path, SETTINGS, resume=False) as store:
         store.append("r0", {"x": 0})
