@@ -37,6 +37,8 @@ CASES: list[tuple[str, list[str], str]] = [
     ("scheduler without dask", ["--scheduler", "tcp://h:8786"], r"needs --executor dask"),
     ("profile", ["--profile", "px4-1.9"], r"px4-1.9"),
     ("resume nothing", ["--resume"], r"no interrupted sweep"),
+    ("scheduler", ["--executor", "dask", "--scheduler", "tcp://"], r"not a scheduler address"),
+    ("seed", ["--seed", "-3"], r"--seed -3"),
 ]
 
 
