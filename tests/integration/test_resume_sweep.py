@@ -162,3 +162,24 @@ def test_a_diverging_run_is_reported_and_the_sweep_goes_on(tmp_path: Path) -> No
     assert all(by_draw[d]["status"] == "ok" for d in ("0", "2", "3"))
     text = (out / f"{AIRFRAME}.csv").read_text()
     assert next(csv.DictReader(io.StringIO(text)))  # the aggregate report exists
+
+
+def test_runs_that_time_out_are_reported_and_the_sweep_goes_on(tmp_path: Path) -> None:
+    from fwland.sweep import SweepConfig, run_sweep
+
+    config = SweepConfig(
+        airframes=(AIRFRAME,),
+        scenarios=(SCENARIO,),
+        runs=2,
+        grid=("LNDFW_AIRSPD_MAX=6,8",),
+        jobs=2,
+        task_timeout_s=0.05,  # far shorter than one flight
+        output_dir=str(tmp_path / "reports"),
+    )
+    result = run_sweep(config)
+    assert result.n_runs == 2 and result.n_failed == 2
+    with open(tmp_path / "reports" / f"{AIRFRAME}_runs.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert rows and all(r["status"] == "failed" for r in rows)
+    assert all(r["failure_reason"].startswith("timeout: ran longer than") for r in rows)
+    assert (tmp_path / "reports" / f"{AIRFRAME}.json").exists()
