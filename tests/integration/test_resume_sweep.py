@@ -20,7 +20,7 @@ from pathlib import Path
 import psutil
 import pytest
 
-from fwland.faults import FAULT_ENV
+from fwland.faults import FAULT_DIR_ENV, FAULT_ENV
 from fwland.runstore import RECORDS_NAME, store_path
 
 pytestmark = pytest.mark.jsbsim
@@ -183,3 +183,17 @@ def test_runs_that_time_out_are_reported_and_the_sweep_goes_on(tmp_path: Path) -
     assert rows and all(r["status"] == "failed" for r in rows)
     assert all(r["failure_reason"].startswith("timeout: ran longer than") for r in rows)
     assert (tmp_path / "reports" / f"{AIRFRAME}.json").exists()
+
+
+def test_a_dead_worker_is_replaced_and_its_run_retried(
+    reference: dict[str, bytes], tmp_path: Path
+) -> None:
+    out = tmp_path / "reports"
+    env = {
+        FAULT_ENV: f"exit_once@{AIRFRAME}/{SCENARIO}/2",  # dies once, then flies normally
+        FAULT_DIR_ENV: str(tmp_path),
+    }
+    proc = sweep(out, "--jobs", "2", env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert any(p.name.startswith("fault-") for p in tmp_path.iterdir())  # it did die once
+    assert reports(out) == reference  # the retry is invisible in the reports
