@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-import psutil
+import psutil  # type: ignore[import-untyped]
 
 SWEEP_CODE = (
     "import json, sys\n"
