@@ -9,7 +9,7 @@
 Everything goes through :func:`fwland.sweep.run_sweep` (JSBSim runs included), like
 ``fwland sweep`` would; output goes to temporary directories.
 
-    python scripts/bench_sweep.py [--airframe skywalker_x8] [--runs 6] [--no-scale]
+    python scripts/bench_sweep.py [--airframe skywalker_x8] [--runs 15] [--no-scale]
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ def timed_sweep(**kw: object) -> float:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--airframe", default="skywalker_x8")
-    ap.add_argument("--runs", type=int, default=6, help="draws per scenario")
+    ap.add_argument("--runs", type=int, default=15, help="draws per scenario")
     ap.add_argument("--no-scale", action="store_true", help="skip the memory and dask figures")
     args = ap.parse_args(argv)
     common = {"airframes": (args.airframe,), "runs": args.runs, "seed": 11}
