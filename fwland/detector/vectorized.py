@@ -27,6 +27,7 @@ fills, row gathers, the landed-run diff) are contiguous.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from array import array
 from collections.abc import Sequence
@@ -72,9 +73,11 @@ class Prepared:
 
     profile: Profile
     t_us: npt.NDArray[np.int64]
-    armed_in: BoolArray
+    armed_in: BoolArray  # the armed state the detector is assumed to see
+    armed_raw: BoolArray  # the armed input column
     fresh: BoolArray  # local position fresh
-    clamp: BoolArray  # launch_waiting | runway_clamp, where the profile has the clamp
+    clamp_in: BoolArray  # launch_waiting | runway_clamp, where the profile has the clamp
+    clamp: BoolArray  # rows where the clamp is assumed to hold (clamp_in and landed before)
     xy_reset: BoolArray  # F_xy := 0
     as_invalid: BoolArray  # F_as := 0, 0.7 factor
     rot_check: BoolArray  # both speeds invalid
@@ -108,12 +111,15 @@ def prepare(inputs: DetectorInputs, profile: Profile) -> Prepared:
     n = inputs.n
     no = np.zeros(n, dtype=np.bool_)
     as_invalid = ~(inputs.airspeed_valid & np.isfinite(tas)) if profile.airspeed_validity else no
+    clamp = (inputs.launch_waiting | inputs.runway_clamp) if profile.launch_clamp else no
     return Prepared(
         profile=profile,
         t_us=np.round(inputs.t_s * 1e6).astype(np.int64),
         armed_in=np.asarray(inputs.armed),
+        armed_raw=np.asarray(inputs.armed),
         fresh=np.asarray(fresh),
-        clamp=(inputs.launch_waiting | inputs.runway_clamp) if profile.launch_clamp else no,
+        clamp_in=clamp,
+        clamp=clamp,
         xy_reset=~inputs.v_xy_valid if profile.vxy_validity else no,
         as_invalid=as_invalid,
         rot_check=(as_invalid & ~inputs.v_xy_valid) if profile.rotation_check else no,
@@ -319,9 +325,15 @@ def landed_runs(landed: BoolArray) -> _Runs:
 
 
 def first_disarm(
-    runs: _Runs, armed: BoolArray, t_us: IntArray, disarm_land_s: FloatArray, n_points: int
+    runs: _Runs,
+    armed: BoolArray,
+    t_us: IntArray,
+    disarm_land_s: FloatArray,
+    n_points: int,
+    after: IntArray | None = None,
 ) -> IntArray:
-    """First landing auto-disarm (COM_DISARM_LAND) cycle per point, -1: none (SPEC 3).
+    """First landing auto-disarm (COM_DISARM_LAND) cycle per point after ``after[p]``
+    (default -1), -1: none (SPEC 3).
 
     A landed run starting at ``s`` while armed can disarm only if the landed True -> False
     before it (a takeoff) happened in the same armed period; it fires at the first cycle
@@ -342,6 +354,8 @@ def first_disarm(
     delay = np.array([seconds_to_us(c) for c in cdl], dtype=np.int64)
     kd = np.searchsorted(t_us, t_us[s] + delay, side="left")
     fire = on & (kd < np.minimum(runs.end, arm_end[s]))
+    if after is not None:
+        fire &= kd > after[runs.p]
     if np.any(fire):
         fp, fk = runs.p[fire], kd[fire]
         order = np.lexsort((fk, fp))
@@ -352,9 +366,14 @@ def first_disarm(
 
 
 def first_preflight_disarm(
-    runs: _Runs, landed_first: BoolArray, armed: BoolArray, t_us: IntArray, prflt_s: FloatArray
+    runs: _Runs,
+    landed_first: BoolArray,
+    armed: BoolArray,
+    t_us: IntArray,
+    prflt_s: FloatArray,
+    after: IntArray,
 ) -> IntArray:
-    """First COM_DISARM_PRFLT disarm per point (-1: none), SPEC 3.
+    """First COM_DISARM_PRFLT disarm per point after ``after[p]`` (-1: none), SPEC 3.
 
     From each arming edge ``a0`` the hysteresis is fed True with delay COM_DISARM_PRFLT until
     the first takeoff; it fires at the first cycle ``COM_DISARM_PRFLT`` after ``a0`` if that
@@ -384,7 +403,7 @@ def first_preflight_disarm(
         has = (i < keys.size) & (nxt < base + stride)
         first_takeoff = np.where(has, nxt - base, n)
         kp = np.searchsorted(t_us, t_us[a0] + delay, side="left")
-        fire = on & (out < 0) & (kp < np.minimum(arm_end[a0], first_takeoff))
+        fire = on & (out < 0) & (kp < np.minimum(arm_end[a0], first_takeoff)) & (kp > after)
         out[fire] = kp[fire]
     return out
 
@@ -398,10 +417,12 @@ class GridChunk:
     disarm: BoolArray
     armed: BoolArray
     exact: BoolArray  # (P,)
+    next_armed: dict[int, BoolArray]  # point -> armed state to assume next (armed was wrong)
+    clamp_bad: BoolArray  # (P,): the assumed clamp rows were wrong: another pass
 
 
-def _apply_disarms(chunk: GridChunk, kd: IntArray, t_us: IntArray, trig_us: IntArray) -> None:
-    """Patch the cycles after each point's first disarm (no re-arm follows, checked).
+def _patch_after_disarm(chunk: GridChunk, kd: IntArray, t_us: IntArray, trig_us: IntArray) -> None:
+    """Patch the cycles after a disarm at ``kd[p]`` (>= 0) that no re-arm follows.
 
     From the next cycle the detector is disarmed: raw True, filters frozen. A landing
     disarm fires while landed, so landed stays True; a pre-flight disarm can fire while
@@ -411,7 +432,6 @@ def _apply_disarms(chunk: GridChunk, kd: IntArray, t_us: IntArray, trig_us: IntA
     if fired.size == 0:
         return
     n = t_us.shape[0]
-    chunk.disarm[kd[fired], fired] = True
     rise = np.zeros(kd.shape[0], dtype=np.int64)  # landed from this cycle on (after kd)
     for j in fired[~chunk.landed[kd[fired], fired]].tolist():
         falses = np.flatnonzero(~chunk.raw[: kd[j] + 1, j])
@@ -425,36 +445,107 @@ def _apply_disarms(chunk: GridChunk, kd: IntArray, t_us: IntArray, trig_us: IntA
     chunk.armed[k0:] &= ~after
 
 
-def evaluate(prep: Prepared, filt: Filters, gate: BoolArray, pts: Sequence[ParamSet]) -> GridChunk:
-    """Thresholds, hysteresis and auto-disarm for ``pts`` on filters computed with ``gate``."""
-    n, p = gate.shape[0], len(pts)
-    raw, landed = raw_and_landed(prep, filt, gate, pts)
-    exact = np.ones(p, dtype=np.bool_)
+def _disarm_sequence(
+    prep: Prepared, landed: BoolArray, pts: Sequence[ParamSet]
+) -> tuple[BoolArray, IntArray, IntArray]:
+    """All auto-disarms ``(n, P)``, per point the first one the assumed armed state does not
+    already encode (-1: none), and per point the number of encoded ones.
+
+    ``prep.armed_in`` is the armed state the detector sees. A disarm at ``k`` is *encoded*
+    when that state is False at ``k + 1`` (or ``k`` is the last cycle): the latch then
+    changes nothing. The first disarm that is not encoded ends the search for that point.
+    """
+    n, p = landed.shape
+    armed = prep.armed_in
     cdl = np.array([q["COM_DISARM_LAND"] for q in pts], dtype=np.float64)
     prflt = np.array([q["COM_DISARM_PRFLT"] for q in pts], dtype=np.float64)
     runs = landed_runs(landed)
-    kd = first_disarm(runs, prep.armed_in, prep.t_us, cdl, p)
-    if n:
-        kp = first_preflight_disarm(runs, landed[0], prep.armed_in, prep.t_us, prflt)
+    disarm = np.zeros((n, p), dtype=np.bool_)
+    unencoded = np.full(p, -1, dtype=np.int64)
+    n_encoded = np.zeros(p, dtype=np.int64)
+    after = np.full(p, -1, dtype=np.int64)
+    while n:
+        kd = first_disarm(runs, armed, prep.t_us, cdl, p, after)
+        kp = first_preflight_disarm(runs, landed[0], armed, prep.t_us, prflt, after)
         kd = np.where((kp >= 0) & ((kd < 0) | (kp < kd)), kp, kd)
-    rearm = np.flatnonzero(prep.armed_in[1:] & ~prep.armed_in[:-1]) + 1
-    last_rearm = int(rearm[-1]) if rearm.size else -1
-    exact &= ~((kd >= 0) & (last_rearm > kd))  # frozen filters would resume: recompute
+        found = np.flatnonzero(kd >= 0)
+        if found.size == 0:
+            break
+        disarm[kd[found], found] = True
+        nxt = np.minimum(kd[found] + 1, n - 1)
+        encoded = (kd[found] == n - 1) | ~armed[nxt]
+        unencoded[found[~encoded]] = kd[found[~encoded]]
+        n_encoded[found[encoded]] += 1
+        after[found] = np.where(encoded, kd[found], n)  # keep looking only past encoded ones
+        if not encoded.any():
+            break
+    return disarm, unencoded, n_encoded
+
+
+def evaluate(prep: Prepared, filt: Filters, gate: BoolArray, pts: Sequence[ParamSet]) -> GridChunk:
+    """Thresholds, hysteresis and auto-disarm for ``pts`` on filters computed with ``gate``.
+
+    ``prep.armed_in`` and ``prep.clamp`` are the assumption of this pass (see :func:`_solve`).
+    A point is exact when the armed state and clamp rows its own outputs imply agree with the
+    assumption; otherwise ``next_armed`` / ``clamp_bad`` tell the next pass what to assume.
+    """
+    n, p = gate.shape[0], len(pts)
+    raw, landed = raw_and_landed(prep, filt, gate, pts)
+    disarm, kd, n_encoded = _disarm_sequence(prep, landed, pts)
+    exact = np.ones(p, dtype=np.bool_)
+    next_armed: dict[int, BoolArray] = {}
+    first_pass = prep.armed_in is prep.armed_raw
+    for j in range(p) if not first_pass else np.flatnonzero((kd >= 0) | (n_encoded > 0)):
+        j = int(j)
+        if first_pass and n_encoded[j] == 0:  # only a final disarm: is it followed by a re-arm?
+            if _rearm_after(prep.armed_raw, int(kd[j])) is None:
+                continue
+            derived = _latch(prep.armed_raw, np.array([kd[j]]))
+        else:
+            derived = _latch(prep.armed_raw, np.flatnonzero(disarm[:, j]))
+            stop = int(kd[j]) + 1 if kd[j] >= 0 else n
+            if np.array_equal(derived[:stop], prep.armed_in[:stop]) and not derived[stop:].any():
+                continue
+        exact[j] = False
+        next_armed[j] = derived
     kd = np.where(exact, kd, -1)
     armed = np.empty((n, p), dtype=np.bool_)
     armed[:] = prep.armed_in[:, None]
-    chunk = GridChunk(landed, raw, np.zeros((n, p), dtype=np.bool_), armed, exact)
+    chunk = GridChunk(landed, raw, disarm, armed, exact, next_armed, np.zeros(p, dtype=np.bool_))
     trig_us = np.array([seconds_to_us(trigger_time_s(q)) for q in pts], dtype=np.int64)
-    _apply_disarms(chunk, kd, prep.t_us, trig_us)
-    rows = np.flatnonzero(prep.clamp & prep.armed_in & prep.fresh)
-    if rows.size:
+    _patch_after_disarm(chunk, kd, prep.t_us, trig_us)
+    rows = np.flatnonzero(prep.clamp_in & prep.armed_in & prep.fresh)
+    if rows.size:  # the clamp holds only where landed was True the cycle before
         prev = np.ones((rows.size, p), dtype=np.bool_)
         nz = rows > 0
         prev[nz] = landed[rows[nz] - 1]
         limit = np.where(kd >= 0, kd, n - 1)
-        opened = ~prev & (rows[:, None] <= limit[None, :])  # clamp would not hold landed
-        exact &= ~opened.any(axis=0)
+        wrong = (prev != prep.clamp[rows][:, None]) & (rows[:, None] <= limit[None, :])
+        bad = wrong.any(axis=0)
+        exact &= ~bad
+        chunk.clamp_bad[:] = bad
     return chunk
+
+
+def _latch(armed_raw: BoolArray, disarms: IntArray) -> BoolArray:
+    """The armed state the detector sees given the armed input and auto-disarm cycles: each
+    disarm holds it False until the input goes False (SPEC 3)."""
+    out = armed_raw.copy()
+    for k in disarms.tolist():
+        off = np.flatnonzero(~armed_raw[k + 1 :])
+        out[k + 1 : k + 1 + int(off[0]) if off.size else None] = False
+    return out
+
+
+def _rearm_after(armed: BoolArray, kd: int) -> int | None:
+    """First cycle after the disarm at ``kd`` where the armed input has gone False (the
+    latch clears) and the vehicle is armed again; None if it never is."""
+    off = np.flatnonzero(~armed[kd + 1 :])
+    if off.size == 0:
+        return None
+    f = kd + 1 + int(off[0])
+    on = np.flatnonzero(armed[f:])
+    return f + int(on[0]) if on.size else None
 
 
 #: Work on at most this many (cycle, point) cells at once.
@@ -475,54 +566,127 @@ def _base_gate(prep: Prepared) -> BoolArray:
     return np.asarray(prep.armed_in & prep.fresh & ~prep.clamp)
 
 
+#: Passes with re-encoded armed states before a point falls back to the reference.
+MAX_PASSES = 6
+
+
+@dataclass(frozen=True)
+class _Solved:
+    landed: BoolArray
+    raw: BoolArray
+    disarm: BoolArray
+    armed: BoolArray
+    filters: Filters | None  # of the pass that solved the point (run_single only)
+
+
+def _solve(
+    inputs: DetectorInputs, pts: tuple[ParamSet, ...], keep_filters: bool = False
+) -> list[_Solved]:
+    """Every point's outputs ``(n,)``; groups of points share one filter pass per armed state.
+
+    Pass 1 assumes the armed input and a clamp that holds wherever it is requested. A point
+    whose auto-disarm is followed by a re-arm, or whose clamp met landed False, is evaluated
+    again with the assumption derived from this pass (disarm latched into the armed state,
+    clamp rows where landed was True). Each pass is right at least one cycle further than the
+    one before, so this converges; points unsolved after :data:`MAX_PASSES` run through the
+    reference.
+    """
+    base = prepare(inputs, pts[0].profile_data)
+    n = inputs.n
+    solved: list[_Solved | None] = [None] * len(pts)
+    Assumption = tuple[BoolArray, BoolArray, list[int]]  # armed, clamp rows, point indices
+    todo: dict[bytes, Assumption] = {b"": (base.armed_in, base.clamp, list(range(len(pts))))}
+    for _ in range(MAX_PASSES):
+        nxt: dict[bytes, Assumption] = {}
+        for armed, clamp, idx in todo.values():
+            prep = dataclasses.replace(base, armed_in=armed, clamp=clamp)
+            gate = _base_gate(prep)
+            filt = filter_pass(prep, gate)
+            step = max(1, CHUNK_CELLS // max(n, 1))
+            for c0 in range(0, len(idx), step):
+                part = idx[c0 : c0 + step]
+                chunk = evaluate(prep, filt, gate, [pts[j] for j in part])
+                for c, j in enumerate(part):
+                    if chunk.exact[c]:
+                        f = _frozen(filt, armed, chunk.armed[:, c]) if keep_filters else None
+                        solved[j] = _Solved(
+                            chunk.landed[:, c].copy(),
+                            chunk.raw[:, c].copy(),
+                            chunk.disarm[:, c].copy(),
+                            chunk.armed[:, c].copy(),
+                            f,
+                        )
+                        continue
+                    # derive the next assumption from this pass (right up to its first error)
+                    new_armed = chunk.next_armed.get(c, armed)
+                    if new_armed is not armed and np.array_equal(new_armed, base.armed_raw):
+                        new_armed = base.armed_raw  # back to the input: cheap checks again
+                    new_clamp = clamp
+                    if chunk.clamp_bad[c]:
+                        prev = np.concatenate(([True], chunk.landed[:-1, c]))
+                        new_clamp = base.clamp_in & prev
+                    key = new_armed.tobytes() + new_clamp.tobytes()
+                    nxt.setdefault(key, (new_armed, new_clamp, []))[2].append(j)
+        todo = nxt
+        if not todo:
+            break
+    out: list[_Solved] = []
+    for j, res in enumerate(solved):
+        if res is None:
+            ref = run_reference(inputs, pts[j])
+            f32 = tuple(getattr(ref, c).astype(np.float32) for c in FILTER_COLUMNS)
+            res = _Solved(ref.landed, ref.landed_raw, ref.disarm, ref.armed, f32)
+        out.append(res)
+    return out
+
+
+def _frozen(filt: Filters, armed_pass: BoolArray, armed_out: BoolArray) -> Filters:
+    """Filters held from a patched final disarm on (the pass assumed armed, the point is not)."""
+    lost = np.flatnonzero(armed_pass & ~armed_out)
+    if lost.size == 0:
+        return filt
+    k = int(lost[0])  # first disarmed cycle; the disarm fired at k - 1
+    return tuple(np.concatenate((f[:k], np.repeat(f[k - 1], f.size - k))) for f in filt)
+
+
 def run_grid(inputs: DetectorInputs, points: Sequence[ParamSet]) -> GridOutput:
     """See :func:`fwland.detector.fixedwing.run_grid`."""
     pts = _check_points(points)
+    n, p = inputs.n, len(pts)
+    fast = _fast_single_pass(inputs, pts)
+    if fast is not None:
+        return fast
+    out = {k: np.empty((n, p), dtype=np.bool_) for k in ("landed", "raw", "disarm", "armed")}
+    for j, res in enumerate(_solve(inputs, pts)):
+        for k, arr in out.items():
+            arr[:, j] = getattr(res, k)
+    return GridOutput(pts, inputs.t_s, out["landed"], out["raw"], out["disarm"], out["armed"])
+
+
+def _fast_single_pass(inputs: DetectorInputs, pts: tuple[ParamSet, ...]) -> GridOutput | None:
+    """The common case without per-point column copies: one pass solves every point."""
+    n, p = inputs.n, len(pts)
+    if p * max(n, 1) > CHUNK_CELLS:
+        return None
     prep = prepare(inputs, pts[0].profile_data)
     gate = _base_gate(prep)
-    filt = filter_pass(prep, gate)
-    n, p = inputs.n, len(pts)
-    step = max(1, CHUNK_CELLS // max(n, 1))
-    if step >= p:
-        chunks = [evaluate(prep, filt, gate, pts)]
-        out = {k: getattr(chunks[0], k) for k in ("landed", "raw", "disarm", "armed")}
-    else:
-        out = {k: np.empty((n, p), dtype=np.bool_) for k in ("landed", "raw", "disarm", "armed")}
-        chunks = []
-        for c0 in range(0, p, step):
-            chunk = evaluate(prep, filt, gate, pts[c0 : c0 + step])
-            for k, arr in out.items():
-                arr[:, c0 : c0 + step] = getattr(chunk, k)
-            chunks.append(chunk)
-    exact = np.concatenate([c.exact for c in chunks])
-    for j in np.flatnonzero(~exact):
-        ref = run_reference(inputs, pts[j])
-        out["landed"][:, j] = ref.landed
-        out["raw"][:, j] = ref.landed_raw
-        out["disarm"][:, j] = ref.disarm
-        out["armed"][:, j] = ref.armed
-    return GridOutput(pts, inputs.t_s, out["landed"], out["raw"], out["disarm"], out["armed"])
+    chunk = evaluate(prep, filter_pass(prep, gate), gate, pts)
+    if not chunk.exact.all():
+        return None
+    return GridOutput(pts, inputs.t_s, chunk.landed, chunk.raw, chunk.disarm, chunk.armed)
 
 
 def run_single(inputs: DetectorInputs, params: ParamSet) -> DetectorOutput:
     """One point through the fast form, with the filter states (``fwland detect``)."""
-    prep = prepare(inputs, params.profile_data)
-    gate = _base_gate(prep)
-    filt = filter_pass(prep, gate)
-    chunk = evaluate(prep, filt, gate, (params,))
-    if not chunk.exact[0]:
-        return run_reference(inputs, params)
-    disarm = chunk.disarm[:, 0]
-    if disarm.any():  # frozen after the disarm: the filters hold their values
-        kd = int(np.argmax(disarm))
-        filt = tuple(np.concatenate((f[: kd + 1], np.repeat(f[kd], f.size - kd - 1))) for f in filt)
-    f64 = {c: f.astype(np.float64) for c, f in zip(FILTER_COLUMNS, filt, strict=True)}
+    res = _solve(inputs, (params,), keep_filters=True)[0]
+    assert res.filters is not None
+    f64 = {c: f.astype(np.float64) for c, f in zip(FILTER_COLUMNS, res.filters, strict=True)}
     return DetectorOutput(
         t_s=inputs.t_s,
-        landed=chunk.landed[:, 0].copy(),
-        landed_raw=chunk.raw[:, 0].copy(),
-        disarm=disarm.copy(),
-        armed=chunk.armed[:, 0].copy(),
+        landed=res.landed,
+        landed_raw=res.raw,
+        disarm=res.disarm,
+        armed=res.armed,
         params=params,
         **f64,
     )

@@ -281,3 +281,24 @@ def test_array_hysteresis_equals_px4_hysteresis(
     grid = rise_delayed(np.repeat(v[:, None], len(delays), axis=1), t, np.array(delays))
     for j, d in enumerate(delays):
         np.testing.assert_array_equal(grid[:, j], hysteresis_reference(v, t, True, 0, d))
+
+
+def test_regression_clamp_pass_does_not_keep_a_stale_disarm_latch() -> None:
+    """Found by test_grid_equals_reference: a pass that assumed an earlier auto-disarm had
+    to be re-checked once a corrected clamp assumption made that disarm disappear."""
+    knobs = Knobs(
+        seed=1,
+        n=384,
+        rate_hz=50.0,
+        jitter=False,
+        nan_rate=0.0,
+        invalid_rate=0.05,
+        arm_toggles=2,
+        stale=False,
+        clamps=True,
+        block_len=15.0,
+        flight=True,
+    )
+    values = {"LNDFW_AIRSPD_MAX": 2.0, "LNDFW_VELI_MAX": 2.0, "LNDFW_VEL_XY_MAX": 1.0}
+    values |= {"LNDFW_VEL_Z_MAX": 1.0, "COM_DISARM_LAND": 0.05, "LNDFW_TRIG_TIME": 1.0}
+    assert_grid_equals_reference(make_trace(knobs), [make_params("px4-1.18", values)])
