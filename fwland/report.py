@@ -262,10 +262,16 @@ def _edges(c: Any) -> Any:
 
 
 def summary_lines(summaries: Sequence[Mapping[str, Any]]) -> list[str]:
-    """The short end-of-sweep table: per airframe and path, recommended vs PX4 default."""
+    """The short end-of-sweep table: per airframe and path, recommended vs PX4 default.
+
+    p95 landing delay over the approach runs; rates in % of the runs they apply to: missed
+    landing and "flying" while parked (runs with a landing), false landed and false disarm in
+    the air (all runs), premature takeoff in the hand (hand launches).
+    """
     head = (
         f"{'airframe':<14}{'path':<8}{'setting':<13}{'values':<36}{'p95 land s':>11}"
-        f"{'missed':>8}{'false land':>11}{'false disarm':>13}{'premature':>10}"
+        f"{'missed':>8}{'fly parked':>11}{'false land':>11}{'false disarm':>13}"
+        f"{'premature':>10}"
     )
     lines = [head, "-" * len(head)]
     for s in summaries:
@@ -275,7 +281,7 @@ def summary_lines(summaries: Sequence[Mapping[str, Any]]) -> list[str]:
             lines.append(
                 f"{s['airframe']:<14}{s['airspeed_path']:<8}{label:<13}{vals:<36}"
                 f"{_short(r['landing_delay_p95_s']):>11}{_rate(r['missed_landing_rate']):>8}"
-                f"{_rate(r['false_landed_rate']):>11}"
+                f"{_rate(r.get('false_flying_rate')):>11}{_rate(r['false_landed_rate']):>11}"
                 f"{_rate(r['false_disarm_rate']):>13}{_rate(r['premature_takeoff_rate']):>10}"
             )
     return lines
