@@ -192,7 +192,8 @@ class ParamSet:
         object.__setattr__(self, "values", MappingProxyType(full))
 
     def __getitem__(self, name: str) -> float:
-        return self.values[canonical_name(name, self.profile)]
+        value = self.values.get(name)  # fast path: canonical PX4 names
+        return value if value is not None else self.values[canonical_name(name, self.profile)]
 
     def __contains__(self, name: object) -> bool:
         if not isinstance(name, str):

@@ -438,11 +438,13 @@ def _patch_after_disarm(chunk: GridChunk, kd: IntArray, t_us: IntArray, trig_us:
         start = int(falses[-1]) + 1 if falses.size else 0
         rise[j] = np.searchsorted(t_us, t_us[start] + trig_us[j], side="left") if start else 0
     k0 = int(kd[fired].min()) + 1
-    rows = np.arange(k0, n)[:, None]
-    after = (rows > kd[None, :]) & (kd >= 0)[None, :]
-    chunk.landed[k0:] = np.where(after, rows >= rise[None, :], chunk.landed[k0:])
+    after = (np.arange(k0, n)[:, None] > kd[None, :]) & (kd >= 0)[None, :]
     chunk.raw[k0:] |= after
     chunk.armed[k0:] &= ~after
+    chunk.landed[k0:] |= after & (rise == 0)[None, :]
+    for j in np.flatnonzero(rise > 0).tolist():  # pre-flight disarm while landed was False
+        k1 = int(kd[j]) + 1
+        chunk.landed[k1:, j] = np.arange(k1, n) >= rise[j]
 
 
 def _disarm_sequence(
@@ -495,11 +497,13 @@ def evaluate(prep: Prepared, filt: Filters, gate: BoolArray, pts: Sequence[Param
     exact = np.ones(p, dtype=np.bool_)
     next_armed: dict[int, BoolArray] = {}
     first_pass = prep.armed_in is prep.armed_raw
-    for j in range(p) if not first_pass else np.flatnonzero((kd >= 0) | (n_encoded > 0)):
-        j = int(j)
-        if first_pass and n_encoded[j] == 0:  # only a final disarm: is it followed by a re-arm?
-            if _rearm_after(prep.armed_raw, int(kd[j])) is None:
-                continue
+    if first_pass:  # only a final disarm, no re-arm after it: nothing to check
+        simple = (kd >= 0) & (n_encoded == 0) & ~_rearm_follows(prep.armed_raw, kd)
+        todo = np.flatnonzero(((kd >= 0) | (n_encoded > 0)) & ~simple)
+    else:
+        todo = np.arange(p)
+    for j in todo.tolist():
+        if first_pass and n_encoded[j] == 0:
             derived = _latch(prep.armed_raw, np.array([kd[j]]))
         else:
             derived = _latch(prep.armed_raw, np.flatnonzero(disarm[:, j]))
@@ -537,15 +541,17 @@ def _latch(armed_raw: BoolArray, disarms: IntArray) -> BoolArray:
     return out
 
 
-def _rearm_after(armed: BoolArray, kd: int) -> int | None:
-    """First cycle after the disarm at ``kd`` where the armed input has gone False (the
-    latch clears) and the vehicle is armed again; None if it never is."""
-    off = np.flatnonzero(~armed[kd + 1 :])
-    if off.size == 0:
-        return None
-    f = kd + 1 + int(off[0])
-    on = np.flatnonzero(armed[f:])
-    return f + int(on[0]) if on.size else None
+def _rearm_follows(armed: BoolArray, kd: IntArray) -> BoolArray:
+    """Per point: after the disarm at ``kd[p]`` (>= 0) the armed input goes False and later
+    True again (a re-arm: the frozen filters would resume)."""
+    n = armed.shape[0]
+    if n == 0:
+        return np.zeros(kd.shape, dtype=np.bool_)
+    nxt_off = np.minimum.accumulate(np.where(~armed, np.arange(n), n)[::-1])[::-1]
+    on = np.flatnonzero(armed)
+    last_on = int(on[-1]) if on.size else -1
+    off = nxt_off[np.clip(kd + 1, 0, n - 1)]
+    return np.asarray((kd >= 0) & (kd + 1 < n) & (off < n) & (last_on > off))
 
 
 #: Work on at most this many (cycle, point) cells at once.
