@@ -17,9 +17,10 @@ How it stays exact and cheap:
 4. Auto-disarm is computed from each point's landed runs (a handful of events), not per cycle.
 5. Feedback: an auto-disarm freezes the filters until re-arm, and the clamp only holds while
    landed. A disarm with no later re-arm is patched exactly (from the next cycle the
-   detector is disarmed: raw True, filters frozen). Points whose own gate would differ
-   otherwise (re-arm after a disarm, clamp meeting landed False) are recomputed with the
-   reference.
+   detector is disarmed: raw True, filters frozen). Points whose own outputs contradict the
+   assumed armed state or clamp rows (re-arm after a disarm, clamp meeting landed False) get
+   another pass with the assumption derived from their outputs (:func:`_solve`); each pass
+   is right further into the trace, and the reference is the last resort.
 
 Arrays are ``(n, P)``, C order: one row per cycle, so the common row operations (broadcast
 fills, row gathers, the landed-run diff) are contiguous.
@@ -576,74 +577,96 @@ def _base_gate(prep: Prepared) -> BoolArray:
 MAX_PASSES = 6
 
 
-@dataclass(frozen=True)
-class _Solved:
-    landed: BoolArray
-    raw: BoolArray
-    disarm: BoolArray
-    armed: BoolArray
-    filters: Filters | None  # of the pass that solved the point (run_single only)
+OUTPUTS = ("landed", "raw", "disarm", "armed")
 
 
 def _solve(
     inputs: DetectorInputs, pts: tuple[ParamSet, ...], keep_filters: bool = False
-) -> list[_Solved]:
-    """Every point's outputs ``(n,)``; groups of points share one filter pass per armed state.
+) -> tuple[dict[str, BoolArray], list[Filters | None]]:
+    """Every point's outputs as ``(n, P)`` arrays (and, if asked, its filter states).
 
     Pass 1 assumes the armed input and a clamp that holds wherever it is requested. A point
     whose auto-disarm is followed by a re-arm, or whose clamp met landed False, is evaluated
     again with the assumption derived from this pass (disarm latched into the armed state,
     clamp rows where landed was True). Each pass is right at least one cycle further than the
     one before, so this converges; points unsolved after :data:`MAX_PASSES` run through the
-    reference.
+    reference. Points sharing an assumption share one filter pass.
     """
     base = prepare(inputs, pts[0].profile_data)
-    n = inputs.n
-    solved: list[_Solved | None] = [None] * len(pts)
-    Assumption = tuple[BoolArray, BoolArray, list[int]]  # armed, clamp rows, point indices
-    todo: dict[bytes, Assumption] = {b"": (base.armed_in, base.clamp, list(range(len(pts))))}
+    n, p = inputs.n, len(pts)
+    out: dict[str, BoolArray] | None = None
+    filters: list[Filters | None] = [None] * p
+    done = np.zeros(p, dtype=np.bool_)
+    todo: dict[bytes, tuple[BoolArray, BoolArray, list[int]]] = {
+        b"": (base.armed_in, base.clamp, list(range(p)))
+    }
     for _ in range(MAX_PASSES):
-        nxt: dict[bytes, Assumption] = {}
+        nxt: dict[bytes, tuple[BoolArray, BoolArray, list[int]]] = {}
         for armed, clamp, idx in todo.values():
             prep = dataclasses.replace(base, armed_in=armed, clamp=clamp)
             gate = _base_gate(prep)
             filt = filter_pass(prep, gate)
             step = max(1, CHUNK_CELLS // max(n, 1))
             for c0 in range(0, len(idx), step):
-                part = idx[c0 : c0 + step]
+                part = np.array(idx[c0 : c0 + step])
                 chunk = evaluate(prep, filt, gate, [pts[j] for j in part])
-                for c, j in enumerate(part):
-                    if chunk.exact[c]:
-                        f = _frozen(filt, armed, chunk.armed[:, c]) if keep_filters else None
-                        solved[j] = _Solved(
-                            chunk.landed[:, c].copy(),
-                            chunk.raw[:, c].copy(),
-                            chunk.disarm[:, c].copy(),
-                            chunk.armed[:, c].copy(),
-                            f,
-                        )
-                        continue
-                    # derive the next assumption from this pass (right up to its first error)
-                    new_armed = chunk.next_armed.get(c, armed)
-                    if new_armed is not armed and np.array_equal(new_armed, base.armed_raw):
-                        new_armed = base.armed_raw  # back to the input: cheap checks again
-                    new_clamp = clamp
-                    if chunk.clamp_bad[c]:
-                        prev = np.concatenate(([True], chunk.landed[:-1, c]))
-                        new_clamp = base.clamp_in & prev
+                ok = np.flatnonzero(chunk.exact)
+                out = _store(out, n, p, part, chunk, ok)
+                done[part[ok]] = True
+                if keep_filters:
+                    for c in ok.tolist():
+                        filters[part[c]] = _frozen(filt, armed, chunk.armed[:, c])
+                for c in np.flatnonzero(~chunk.exact).tolist():
+                    new_armed, new_clamp = _next_assumption(base, armed, clamp, chunk, c)
                     key = new_armed.tobytes() + new_clamp.tobytes()
-                    nxt.setdefault(key, (new_armed, new_clamp, []))[2].append(j)
+                    nxt.setdefault(key, (new_armed, new_clamp, []))[2].append(int(part[c]))
         todo = nxt
         if not todo:
             break
-    out: list[_Solved] = []
-    for j, res in enumerate(solved):
-        if res is None:
-            ref = run_reference(inputs, pts[j])
-            f32 = tuple(getattr(ref, c).astype(np.float32) for c in FILTER_COLUMNS)
-            res = _Solved(ref.landed, ref.landed_raw, ref.disarm, ref.armed, f32)
-        out.append(res)
+    if out is None:
+        out = {k: np.empty((n, p), dtype=np.bool_) for k in OUTPUTS}
+    for j in np.flatnonzero(~done).tolist():
+        ref = run_reference(inputs, pts[j])
+        for k, name in zip(OUTPUTS, ("landed", "landed_raw", "disarm", "armed"), strict=True):
+            out[k][:, j] = getattr(ref, name)
+        filters[j] = tuple(getattr(ref, c).astype(np.float32) for c in FILTER_COLUMNS)
+    return out, filters
+
+
+def _store(
+    out: dict[str, BoolArray] | None,
+    n: int,
+    p: int,
+    part: IntArray,
+    chunk: GridChunk,
+    ok: IntArray,
+) -> dict[str, BoolArray]:
+    """Copy the exact columns ``ok`` of ``chunk`` (points ``part``) into ``out``."""
+    if out is None and ok.size == part.size == p:  # one chunk solved everything: no copy
+        return {k: getattr(chunk, k) for k in OUTPUTS}
+    if out is None:
+        out = {k: np.empty((n, p), dtype=np.bool_) for k in OUTPUTS}
+    contiguous = ok.size == part.size and part[-1] - part[0] + 1 == part.size
+    for k in OUTPUTS:
+        if contiguous:
+            out[k][:, part[0] : part[-1] + 1] = getattr(chunk, k)
+        elif ok.size:
+            out[k][:, part[ok]] = getattr(chunk, k)[:, ok]
     return out
+
+
+def _next_assumption(
+    base: Prepared, armed: BoolArray, clamp: BoolArray, chunk: GridChunk, c: int
+) -> tuple[BoolArray, BoolArray]:
+    """The armed state and clamp rows point ``c``'s own outputs imply (right up to the first
+    cycle where this pass's assumption was wrong)."""
+    new_armed = chunk.next_armed.get(c, armed)
+    if new_armed is not armed and np.array_equal(new_armed, base.armed_raw):
+        new_armed = base.armed_raw  # back to the input: the cheap first-pass checks apply
+    new_clamp = clamp
+    if chunk.clamp_bad[c]:
+        new_clamp = base.clamp_in & np.concatenate(([True], chunk.landed[:-1, c]))
+    return new_armed, new_clamp
 
 
 def _frozen(filt: Filters, armed_pass: BoolArray, armed_out: BoolArray) -> Filters:
@@ -658,41 +681,22 @@ def _frozen(filt: Filters, armed_pass: BoolArray, armed_out: BoolArray) -> Filte
 def run_grid(inputs: DetectorInputs, points: Sequence[ParamSet]) -> GridOutput:
     """See :func:`fwland.detector.fixedwing.run_grid`."""
     pts = _check_points(points)
-    n, p = inputs.n, len(pts)
-    fast = _fast_single_pass(inputs, pts)
-    if fast is not None:
-        return fast
-    out = {k: np.empty((n, p), dtype=np.bool_) for k in ("landed", "raw", "disarm", "armed")}
-    for j, res in enumerate(_solve(inputs, pts)):
-        for k, arr in out.items():
-            arr[:, j] = getattr(res, k)
+    out, _ = _solve(inputs, pts)
     return GridOutput(pts, inputs.t_s, out["landed"], out["raw"], out["disarm"], out["armed"])
-
-
-def _fast_single_pass(inputs: DetectorInputs, pts: tuple[ParamSet, ...]) -> GridOutput | None:
-    """The common case without per-point column copies: one pass solves every point."""
-    n, p = inputs.n, len(pts)
-    if p * max(n, 1) > CHUNK_CELLS:
-        return None
-    prep = prepare(inputs, pts[0].profile_data)
-    gate = _base_gate(prep)
-    chunk = evaluate(prep, filter_pass(prep, gate), gate, pts)
-    if not chunk.exact.all():
-        return None
-    return GridOutput(pts, inputs.t_s, chunk.landed, chunk.raw, chunk.disarm, chunk.armed)
 
 
 def run_single(inputs: DetectorInputs, params: ParamSet) -> DetectorOutput:
     """One point through the fast form, with the filter states (``fwland detect``)."""
-    res = _solve(inputs, (params,), keep_filters=True)[0]
-    assert res.filters is not None
-    f64 = {c: f.astype(np.float64) for c, f in zip(FILTER_COLUMNS, res.filters, strict=True)}
+    out, filters = _solve(inputs, (params,), keep_filters=True)
+    filt = filters[0]
+    assert filt is not None
+    f64 = {c: f.astype(np.float64) for c, f in zip(FILTER_COLUMNS, filt, strict=True)}
     return DetectorOutput(
         t_s=inputs.t_s,
-        landed=res.landed,
-        landed_raw=res.raw,
-        disarm=res.disarm,
-        armed=res.armed,
+        landed=out["landed"][:, 0],
+        landed_raw=out["raw"][:, 0],
+        disarm=out["disarm"][:, 0],
+        armed=out["armed"][:, 0],
         params=params,
         **f64,
     )

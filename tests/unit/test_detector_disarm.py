@@ -127,3 +127,36 @@ def test_scalar_and_array_auto_disarm_agree() -> None:
         rows = zip(armed, landed[:, j], t, strict=True)
         ref = [ad.update(bool(a), bool(lnd), int(tt)) for a, lnd, tt in rows]
         np.testing.assert_array_equal(arr[:, j], ref)
+
+
+def test_fast_form_solves_rearm_and_clamp_without_the_reference(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Two flights with a re-arm between them, and a launch clamp while flying: extra
+    passes with the derived armed state / clamp rows solve them, no reference fallback."""
+    from fwland.detector import vectorized
+    from fwland.detector.fixedwing import run_grid, run_reference
+    from fwland.params import make_params
+
+    n = 2500
+    armed = np.ones(n, dtype=bool)
+    armed[1200:1210] = False
+    air = np.zeros(n)
+    air[100:500] = 15.0
+    air[1300:1800] = 15.0
+    waiting = np.zeros(n, dtype=bool)
+    waiting[300:320] = True  # requested while flying: must not hold anything
+    inputs = cycles(n, armed=armed, airspeed_m_s=air, launch_waiting=waiting)
+    points = [make_params(overrides={"LNDFW_AIRSPD_MAX": a}) for a in (4.0, 6.0, 8.0)]
+    expected = [run_reference(inputs, q) for q in points]
+
+    def no_reference(*_args: object) -> None:
+        raise AssertionError("fell back to the reference")
+
+    monkeypatch.setattr(vectorized, "run_reference", no_reference)
+    grid = run_grid(inputs, points)
+    for j, ref in enumerate(expected):
+        assert ref.disarm.sum() == 2
+        np.testing.assert_array_equal(grid.landed[:, j], ref.landed)
+        np.testing.assert_array_equal(grid.disarm[:, j], ref.disarm)
+        np.testing.assert_array_equal(grid.armed[:, j], ref.armed)
