@@ -61,6 +61,12 @@ def detect_command(
     file_values = read_params_file(params_file, profile).values if params_file else {}
     sets = parse_assignments(assignments, profile)
     params = make_params(profile, merge_values(profile, file_values, sets))
+    if any(name.startswith("FW_LAUN_") for name in params.changed()):
+        click.echo(
+            "fwland: note: FW_LAUN_* shape the launch_waiting input column (SPEC 4); "
+            "fwland detect uses that column as given in the CSV",
+            err=True,
+        )
     inputs = read_inputs_csv(input_csv)
     note = rate_note(inputs, get_profile(profile))
     if note:

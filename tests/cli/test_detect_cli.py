@@ -111,6 +111,14 @@ def test_unparsable_value_and_time_order_name_row_and_column(tmp_path: Path) -> 
     assert code == 2 and "missing -o OUTPUT.csv" in stderr
 
 
+def test_launch_parameters_are_noted_not_applied(tmp_path: Path) -> None:
+    src = flight_csv(tmp_path / "in.csv", 100)
+    code, _, stderr = invoke(
+        "detect", str(src), "-o", str(tmp_path / "o.csv"), "--set", "FW_LAUN_DETCN_ON=1"
+    )
+    assert code == 0 and "launch_waiting input column" in stderr
+
+
 def test_detect_help_has_an_example() -> None:
     code, stdout, _ = invoke("detect", "--help")
     assert code == 0 and "fwland detect cycles.csv -o out.csv" in stdout
