@@ -426,6 +426,7 @@ def parse_params_text(
     entries: list[ParamsEntry] = []
     values: dict[str, float] = {}
     unknown: list[str] = []
+    seen: dict[str, int] = {}  # canonical name -> line number
     for i, line in enumerate(lines, start=1):
         if not line.strip() or line.lstrip().startswith("#"):
             continue
@@ -436,6 +437,12 @@ def parse_params_text(
         except ParamError:
             unknown.append(entry.name)
             continue
+        if canon in seen:
+            raise ParamError(
+                f"{source} line {i}: {entry.name} sets {canon} again (already on line "
+                f"{seen[canon]}); keep one of the two lines"
+            )
+        seen[canon] = i
         try:
             values[entry.name.upper()] = param_specs(profile)[canon].check(entry.value, entry.name)
         except ParamError as exc:

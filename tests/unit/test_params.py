@@ -205,5 +205,10 @@ def test_malformed_params_lines_name_the_line(tmp_path: Path) -> None:
     path.write_text("1\t1\tLNDFW_AIRSPD_MAX\t99\t9\n")
     with pytest.raises(ParamError, match=r"line 1: LNDFW_AIRSPD_MAX = 99 m/s is outside"):
         read_params_file(path)
+    path.write_text("1\t1\tLNDFW_VELI_MAX\t4\t9\n1\t1\tLNDFW_XYACC_MAX\t5\t9\n")
+    with pytest.raises(
+        ParamError, match=r"line 2: LNDFW_XYACC_MAX sets .* again \(already on line 1\)"
+    ):
+        read_params_file(path)
     with pytest.raises(InputFileError, match="cannot read parameter file"):
         read_params_file(tmp_path / "missing.params")
