@@ -9,7 +9,9 @@ from fwland.cyclecsv import read_inputs_csv, write_output_csv
 from fwland.detector.fixedwing import DetectorOutput, rate_note, run_fast
 from fwland.errors import FwlandError
 from fwland.params import make_params, merge_values, parse_assignments, read_params_file
-from fwland.profiles import DEFAULT_PROFILE, get_profile
+from fwland.profiles import DEFAULT_PROFILE, PROFILES, get_profile
+
+PROFILE_NAMES = ", ".join(PROFILES)
 
 HELP = """Run PX4's fixed-wing land detector and commander auto-disarm on INPUT.csv, one detector
 cycle per row (columns of SPEC 9.1: t_s, armed, vx_m_s, ..., wz_rad_s), and write OUTPUT.csv
@@ -43,7 +45,9 @@ def _summary(out: DetectorOutput) -> str:
 @click.command("detect", help=HELP)
 @click.argument("input_csv", metavar="INPUT.csv")
 @click.option("-o", "--output", metavar="OUTPUT.csv", help="Output CSV (required).")
-@click.option("--profile", default=DEFAULT_PROFILE, show_default=True, help="PX4 profile.")
+@click.option(
+    "--profile", default=DEFAULT_PROFILE, show_default=True, help=f"PX4 profile: {PROFILE_NAMES}."
+)
 @click.option("--params", "params_file", metavar="FILE.params", help="QGC .params file to apply.")
 @click.option(
     "--set", "assignments", multiple=True, metavar="NAME=VALUE", help="Set a value (repeatable)."

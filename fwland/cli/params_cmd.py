@@ -12,7 +12,9 @@ from fwland.params import (
     read_params_file,
     write_params_file,
 )
-from fwland.profiles import DEFAULT_PROFILE, get_profile, profiles_table
+from fwland.profiles import DEFAULT_PROFILE, PROFILES, get_profile, profiles_table
+
+PROFILE_NAMES = ", ".join(PROFILES)
 
 HELP = """List the PX4 parameters fwland models (LNDFW_*, COM_DISARM_*, FW_LAUN_*), or write a
 .params file QGroundControl can load.
@@ -32,7 +34,9 @@ same acceleration threshold in every profile.
 
 
 @click.command("params", help=HELP)
-@click.option("--profile", default=DEFAULT_PROFILE, show_default=True, help="PX4 profile.")
+@click.option(
+    "--profile", default=DEFAULT_PROFILE, show_default=True, help=f"PX4 profile: {PROFILE_NAMES}."
+)
 @click.option(
     "--params", "params_file", metavar="IN.params", help="Start from this QGC .params file."
 )
