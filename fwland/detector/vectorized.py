@@ -263,8 +263,8 @@ def raw_and_landed(
     uniform_true, uniform_false = _row_classes(prep, filt, gate, thr)
     rows = np.flatnonzero(~uniform_true & ~uniform_false)
     raw_amb = _raw_rows(prep, filt, rows, thr)
-    raw = np.empty((n, p), dtype=np.bool_)
-    raw[:] = uniform_true[:, None]
+    raw = np.zeros((n, p), dtype=np.bool_)
+    raw[np.flatnonzero(uniform_true)] = True  # whole-row writes
     raw[rows] = raw_amb
     idx = np.arange(n, dtype=np.int64)
     last_uf = np.maximum.accumulate(np.where(uniform_false, idx, -1))
@@ -514,8 +514,8 @@ def evaluate(prep: Prepared, filt: Filters, gate: BoolArray, pts: Sequence[Param
         exact[j] = False
         next_armed[j] = derived
     kd = np.where(exact, kd, -1)
-    armed = np.empty((n, p), dtype=np.bool_)
-    armed[:] = prep.armed_in[:, None]
+    armed = np.ones((n, p), dtype=np.bool_)  # whole-row writes: much faster than broadcasting
+    armed[np.flatnonzero(~prep.armed_in)] = False
     chunk = GridChunk(landed, raw, disarm, armed, exact, next_armed, np.zeros(p, dtype=np.bool_))
     trig_us = np.array([seconds_to_us(trigger_time_s(q)) for q in pts], dtype=np.int64)
     _patch_after_disarm(chunk, kd, prep.t_us, trig_us)
