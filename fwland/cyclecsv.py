@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import io
 import os
-import tempfile
 import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -27,6 +26,7 @@ from typing import IO, Any
 import numpy as np
 import numpy.typing as npt
 
+from fwland.atomic import atomic_open
 from fwland.detector.fixedwing import OUTPUT_COLUMNS, DetectorOutput
 from fwland.detector.inputs import COLUMNS, DetectorInputs
 from fwland.errors import InputFileError
@@ -156,20 +156,13 @@ def _write_table(fh: IO[str], columns: Mapping[str, npt.NDArray[Any]], exact: bo
 
 
 def write_atomic(path: str | os.PathLike[str], write: Callable[[IO[str]], None]) -> None:
-    """Write a text file through ``write(fh)`` to a temp file, then rename it into place."""
+    """Write a text file through ``write(fh)`` atomically (:func:`fwland.atomic.atomic_open`)."""
     target = Path(path)
-    tmp = None
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+        with atomic_open(target, "w", newline="\n") as fh:
             write(fh)
-        os.replace(tmp, target)
-        tmp = None
     except OSError as exc:
         raise InputFileError(f"cannot write {target}: {exc}") from None
-    finally:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def write_inputs_csv(path: str | os.PathLike[str], inputs: DetectorInputs) -> None:

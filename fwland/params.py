@@ -18,12 +18,12 @@ from __future__ import annotations
 import difflib
 import math
 import os
-import tempfile
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
+from fwland.atomic import atomic_open
 from fwland.errors import InputFileError, ParamError
 from fwland.profiles import DEFAULT_PROFILE, PROFILES, Profile, get_profile
 
@@ -529,18 +529,11 @@ def write_params_file(
     make_params(profile, values)  # validate before touching the disk
     text = format_params_text(values, base, vehicle_id, component_id, profile)
     target = Path(path)
-    tmp: str | None = None
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+        with atomic_open(target, "w", newline="\n") as fh:
             fh.write(text)
-        os.replace(tmp, target)
-        tmp = None
     except OSError as exc:
         raise InputFileError(f"cannot write parameter file {target}: {exc}") from None
-    finally:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def format_table(params: ParamSet) -> str:
