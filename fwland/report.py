@@ -492,6 +492,21 @@ def heatmap_note(plan: Any) -> str:
     return "written"
 
 
+def edge_notes(plan: Any, index: int) -> list[str]:
+    """A note per swept parameter whose recommended value is at the end of its grid axis."""
+    notes = []
+    for name, axis, v in zip(
+        plan.grid_names, plan.grid_axes, plan.point_values[index], strict=True
+    ):
+        if len(axis) > 1 and v in (min(axis), max(axis)):
+            end = "highest" if v == max(axis) else "lowest"
+            notes.append(
+                f"the recommended {name}={fmt_value(v)} is the {end} value of the grid: "
+                "extend the grid to see whether a value beyond it is better"
+            )
+    return notes
+
+
 def _versions() -> dict[str, str]:
     from importlib import metadata
 
@@ -545,6 +560,7 @@ def _write_airframe(
                     "recommended": _point_summary(plan, tables, rec.index),
                     "px4_default": _point_summary(plan, tables, plan.default_index),
                     "failed_runs": sum(failures.values()),
+                    "notes": edge_notes(plan, rec.index),
                 }
             )
     files.insert(0, agg_path)

@@ -50,11 +50,11 @@ from fwland.metrics import (
 #: Scenario families run when none are given (each airframe runs those it supports).
 DEFAULT_SCENARIOS: tuple[str, ...] = ("approach", "hand_launch", "loiter", "ground_wind")
 #: Monte Carlo draws per airframe and scenario of the default study.
-DEFAULT_RUNS = 20
+DEFAULT_RUNS = 40
 #: Default grid axes: name -> (lowest, highest, step), clipped to the profile's range.
 DEFAULT_GRID_SPEC: tuple[tuple[str, float, float, float], ...] = (
-    ("LNDFW_AIRSPD_MAX", 2.0, 14.0, 1.0),
-    ("LNDFW_VELI_MAX", 2.0, 14.0, 1.0),
+    ("LNDFW_AIRSPD_MAX", 2.0, 20.0, 1.0),  # defaults 6 (px4-1.18) and 8 (px4-1.8); 20: windy
+    ("LNDFW_VELI_MAX", 2.0, 14.0, 1.0),  # default 8 in both profiles
 )
 AIRSPEED_PATH_CHOICES: tuple[str, ...] = ("kalman", "px4", "both")
 #: Wall-clock limit of one simulation point (s); longer is recorded as a timeout failure.

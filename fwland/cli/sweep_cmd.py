@@ -13,8 +13,8 @@ from fwland.sweep import AIRSPEED_PATH_CHOICES, DEFAULT_RUNS, SweepConfig
 HELP = f"""Sweep LNDFW_* parameters over Monte Carlo JSBSim flights; reports per airframe.
 
 With no options: the default study (all bundled airframes, scenarios approach, hand_launch,
-loiter, ground_wind, {DEFAULT_RUNS} draws each, LNDFW_AIRSPD_MAX x LNDFW_VELI_MAX from 2 to
-14 in steps of 1 within PX4's ranges) into reports/.
+loiter, ground_wind, {DEFAULT_RUNS} draws each, LNDFW_AIRSPD_MAX 2..20 x LNDFW_VELI_MAX 2..14
+in steps of 1 within PX4's ranges) into reports/.
 
 \b
 Examples:
@@ -160,6 +160,9 @@ def sweep_command(quiet: bool, **kw: Any) -> None:
         click.echo(f"note: {note}")
     for line in summary_lines(result.summaries):
         click.echo(line)
+    for s in result.summaries:
+        for note in s.get("notes", []):
+            click.echo(f"note ({s['airframe']}/{s['airspeed_path']}): {note}")
     rules: dict[str, list[str]] = {}
     for s in result.summaries:
         rules.setdefault(s["rule"], []).append(f"{s['airframe']}/{s['airspeed_path']}")
