@@ -43,7 +43,17 @@ def run(inputs: DetectorInputs, profile: str = "px4-1.18", **values: float) -> A
     ref = run_reference(inputs, params)
     fast = run_fast(inputs, params)
     grid = run_grid(inputs, [params])
-    for name in ("landed", "landed_raw", "disarm", "armed", "f_airspeed_m_s", "f_accel_m_s2"):
+    for name in (
+        "landed",
+        "landed_raw",
+        "disarm",
+        "armed",
+        "f_vxy_m_s",
+        "f_vz_m_s",
+        "f_airspeed_m_s",
+        "f_accel_m_s2",
+        "f_rot_rad_s",
+    ):
         np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), err_msg=name)
     np.testing.assert_array_equal(grid.landed[:, 0], ref.landed)
     np.testing.assert_array_equal(grid.disarm[:, 0], ref.disarm)
@@ -187,6 +197,15 @@ def test_non_finite_velocity_leaves_filters_unchanged() -> None:
     out = run(cycles(100, vx_m_s=vx, vz_m_s=vz), COM_DISARM_LAND=-1)
     assert np.all(out.f_vxy_m_s[50:] == out.f_vxy_m_s[49])
     assert np.all(out.f_vz_m_s[50:] == out.f_vz_m_s[49])
+
+
+def test_non_finite_body_rate_leaves_f_rot_unchanged() -> None:
+    """SPEC 2.2 step 4: F_rot keeps its value when the new result is not finite."""
+    wx = step(100, 50, 0.2, np.nan)
+    wz = step(100, 70, 0.1, np.inf)
+    out = run(cycles(100, wx_rad_s=wx, wz_rad_s=wz), COM_DISARM_LAND=-1)
+    assert 0.0 < out.f_rot_rad_s[49] < 0.25
+    assert np.all(out.f_rot_rad_s[50:] == out.f_rot_rad_s[49])
 
 
 def test_one_nan_acceleration_poisons_f_acc_for_good() -> None:
