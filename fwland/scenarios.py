@@ -225,6 +225,20 @@ def throw_accel_for(af: Airframe, values: Mapping[str, Value], *, clip: bool) ->
     return float(np.clip(accel, *THROW_ACCEL_RANGE_M_S2)) if clip else accel
 
 
+def stroke_duration_for(af: Airframe, values: Mapping[str, Value]) -> float:
+    """The drawn stroke time (s), lengthened when 40 m/s^2 cannot reach the target in it.
+
+    A thrower who needs more speed pushes longer, not harder than an arm can: the stroke grows
+    up to SPEC 7's 0.3 s so that ``accel * duration`` reaches the target release airspeed; a
+    target beyond 40 m/s^2 x 0.3 s (plus run-up and headwind) stays a weak throw.
+    """
+    drawn = float(values["throw_duration_s"])
+    target = float(values["release_speed_factor"]) * af.stall_speed_m_s
+    needed_m_s = max(target - runup_speed_m_s(values) - float(values["wind_speed_m_s"]), 0.0)
+    accel_max, duration_max = THROW_ACCEL_RANGE_M_S2[1], THROW_DURATION_RANGE_S[1]
+    return float(min(max(drawn, needed_m_s / accel_max), duration_max))
+
+
 def runup_speed_m_s(values: Mapping[str, Value]) -> float:
     """Ground speed of the thrower at the throw (m/s): 1-4 m/s for a run-up, else 0."""
     if values.get("handling_mode") != "run_up":
@@ -260,6 +274,8 @@ def draw_scenario(
     values.update(overrides or {})
     if scenario == "hand_launch" and "throw_accel_m_s2" not in (overrides or {}):
         clip = "release_speed_factor" not in (overrides or {})
+        if clip and "throw_duration_s" not in (overrides or {}):
+            values["throw_duration_s"] = stroke_duration_for(af, values)
         values["throw_accel_m_s2"] = throw_accel_for(af, values, clip=clip)
     return ScenarioDraw(airframe, scenario, seed, draw_index, values)
 
