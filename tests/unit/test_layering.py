@@ -16,6 +16,10 @@ PURE_CORE = [
     "fwland.detector.vectorized",
     "fwland.detector.commander",
     "fwland.detector.launch",
+    "fwland.metrics",
+    "fwland.seeding",
+    "fwland.airframes",
+    "fwland.scenarios",
 ]
 
 
@@ -23,10 +27,7 @@ def test_pure_core_does_not_import_jsbsim_or_click() -> None:
     code = (
         "import sys, importlib\n"
         f"for m in {PURE_CORE!r}:\n"
-        "    try:\n"
-        "        importlib.import_module(m)\n"
-        "    except ModuleNotFoundError as e:\n"
-        "        if e.name != m: raise\n"
+        "    importlib.import_module(m)\n"
         "bad = [m for m in ('jsbsim', 'click', 'matplotlib', 'tqdm') if m in sys.modules]\n"
         "print(','.join(bad))\n"
     )
