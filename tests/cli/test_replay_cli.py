@@ -11,7 +11,7 @@ from click.testing import CliRunner
 from fwland.cli import cli
 
 REPO = Path(__file__).resolve().parents[2]
-LOG = REPO.parent / "shared" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
+LOG = REPO / "tests" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
 needs_log = pytest.mark.skipif(not LOG.is_file(), reason=f"bundled real log not found at {LOG}")
 
 

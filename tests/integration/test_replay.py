@@ -1,6 +1,6 @@
 """fwland.replay on the bundled real PX4 v1.11.3 log and on synthetic held inputs (issue 7).
 
-The real log: ../shared/data/ulog/fw_f16_v1.11.3_takeoff.ulg (read-only; skipped if missing).
+The real log: tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg (read-only; skipped if missing).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from fwland.errors import FwlandError
 from fwland.params import make_params
 
 REPO = Path(__file__).resolve().parents[2]
-LOG = REPO.parent / "shared" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
+LOG = REPO / "tests" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
 needs_log = pytest.mark.skipif(not LOG.is_file(), reason=f"bundled real log not found at {LOG}")
 
 #: The log's own vehicle_land_detected takeoff (data/README.md: 52.49 s after log start).

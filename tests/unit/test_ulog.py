@@ -1,7 +1,7 @@
 """fwland.ulog: reading PX4 logs and resampling them onto the detector's cycle clock (SPEC 10).
 
 The resampling tests build topics from plain arrays (no log file); the reading tests use the
-bundled real log ../shared/data/ulog/fw_f16_v1.11.3_takeoff.ulg (skipped only if it is missing).
+bundled real log tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg (skipped only if it is missing).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from fwland import ulog
 from fwland.errors import FwlandError, InputFileError
 
 REPO = Path(__file__).resolve().parents[2]
-LOG = REPO.parent / "shared" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
+LOG = REPO / "tests" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
 needs_log = pytest.mark.skipif(not LOG.is_file(), reason=f"bundled real log not found at {LOG}")
 
 
