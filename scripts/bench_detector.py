@@ -19,10 +19,10 @@ from collections.abc import Callable
 
 import numpy as np
 
+from fwland.core.params import make_params
+from fwland.core.seeding import rng
 from fwland.detector import fixedwing, vectorized
 from fwland.detector.inputs import DetectorInputs
-from fwland.params import make_params
-from fwland.seeding import rng
 
 RATE_HZ = 100.0
 DURATION_S = 600.0

@@ -1,8 +1,9 @@
-"""Benchmark fwland.sim against bare JSBSim (issue 3).
+"""Benchmark fwland.sim.simulator against bare JSBSim (issue 3).
 
 Prints, measured in this one run:
 
-- ``sim_over_bare_run``: wall time of a full ``approach`` run through :func:`fwland.sim.simulate`
+- ``sim_over_bare_run``: wall time of a full ``approach`` run through
+:func:`fwland.sim.simulator.simulate`
   divided by the wall time of the same number of bare ``FGFDMExec.run()`` steps of the same model
   at the same step size (goal <= 1.5);
 - ``sim_seconds_per_wall_second_per_core``: simulated seconds per wall-clock second of one
@@ -21,9 +22,9 @@ import time
 
 import jsbsim
 
-from fwland import sim
-from fwland.airframes import get_airframe
-from fwland.scenarios import nominal_draw
+from fwland.sim import simulator as sim
+from fwland.sim.airframes import get_airframe
+from fwland.sim.scenarios import nominal_draw
 
 
 def bare_run_s(airframe: str, steps: int, dt_s: float) -> float:

@@ -6,7 +6,7 @@
 * From ``scripts/bench_sweep_scale.py`` (unless ``--no-scale``): ``peak_memory_ratio_10x_runs``
   (goal <= 1.3) and ``dask_overhead_ratio`` (local 2-worker dask cluster vs process pool).
 
-Everything goes through :func:`fwland.sweep.run_sweep` (JSBSim runs included), like
+Everything goes through :func:`fwland.study.sweep.run_sweep` (JSBSim runs included), like
 ``fwland sweep`` would; output goes to temporary directories.
 
     python scripts/bench_sweep.py [--airframe skywalker_x8] [--runs 15] [--no-scale]
@@ -20,7 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from fwland.sweep import SweepConfig, run_sweep
+from fwland.study.sweep import SweepConfig, run_sweep
 
 GRID_21 = ("LNDFW_AIRSPD_MAX=2:12:0.5", "LNDFW_VELI_MAX=2:12:0.5")
 GRID_1 = ("LNDFW_AIRSPD_MAX=6", "LNDFW_VELI_MAX=8")

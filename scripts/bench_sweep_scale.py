@@ -31,7 +31,7 @@ import psutil  # type: ignore[import-untyped]
 
 SWEEP_CODE = (
     "import json, sys\n"
-    "from fwland.sweep import SweepConfig, run_sweep\n"
+    "from fwland.study.sweep import SweepConfig, run_sweep\n"
     "run_sweep(SweepConfig(**json.loads(sys.argv[1])))\n"
 )
 
@@ -98,7 +98,7 @@ def _noop(x: int) -> int:
 
 def executor_overhead_figures(n_tasks: int = 400) -> dict[str, float]:
     """Per-task overhead (ms) of each executor on trivial tasks, and dask cluster start-up."""
-    from fwland.executors import DaskExecutor, ProcessExecutor
+    from fwland.study.executors import DaskExecutor, ProcessExecutor
 
     out: dict[str, float] = {}
     with ProcessExecutor(2) as pool:

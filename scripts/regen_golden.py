@@ -15,7 +15,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from fwland.sweep import SweepConfig, run_sweep
+from fwland.study.sweep import SweepConfig, run_sweep
 
 GOLDEN_DIR = Path(__file__).resolve().parents[1] / "tests" / "golden" / "sweep_tiny"
 

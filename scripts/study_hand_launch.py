@@ -2,7 +2,7 @@
 
 For each hand-launched airframe, flies calm textbook hand launches (``nominal_draw``) while
 varying one thing at a time, and evaluates each trace with the whole LNDFW_VELI_MAX axis at
-once (:func:`fwland.sweep.evaluate_trace`, PX4 defaults otherwise):
+once (:func:`fwland.study.sweep.evaluate_trace`, PX4 defaults otherwise):
 
 - throw strength: ``release_speed_factor`` (release airspeed / stall speed) 0.4 .. 1.4;
 - handling: ``carrying`` / ``tilting`` / ``run_up`` at intensity 0 .. 1 (launch detection off,
@@ -26,13 +26,13 @@ from typing import Any
 
 import numpy as np
 
-from fwland.airframes import AIRFRAMES
-from fwland.params import make_params, param_specs
-from fwland.report import fmt_metric, fmt_value
-from fwland.scenarios import nominal_draw
-from fwland.sensors import SensorConfig
-from fwland.sim import simulate
-from fwland.sweep import evaluate_trace
+from fwland.core.params import make_params, param_specs
+from fwland.sensing.sensors import SensorConfig
+from fwland.sim.airframes import AIRFRAMES
+from fwland.sim.scenarios import nominal_draw
+from fwland.sim.simulator import simulate
+from fwland.study.report import fmt_metric, fmt_value
+from fwland.study.sweep import evaluate_trace
 
 THROW_FACTORS = (0.4, 0.6, 0.8, 1.0, 1.2, 1.4)
 HANDLING_MODES = ("carrying", "tilting", "run_up")
@@ -56,7 +56,7 @@ COLUMNS = (
 
 def veli_axis(profile: str) -> tuple[float, ...]:
     """LNDFW_VELI_MAX values from the PX4 minimum to 30 m/s^2 in steps of 2 (within PX4 range)."""
-    from fwland.params import canonical_name
+    from fwland.core.params import canonical_name
 
     spec = param_specs(profile)[canonical_name("LNDFW_VELI_MAX", profile)]
     hi = min(30.0, float(spec.max))

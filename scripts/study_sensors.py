@@ -10,7 +10,7 @@ Method (the sweep's tiers, built on the library): per airframe one calm approach
 the only airspeed at rest is sensor error) is flown once in JSBSim; the sensor/estimation tier
 is then re-run with ``--draws`` independent sensor draws (noise and offset) per sensor and
 airspeed path, and the whole AIRSPD_MAX axis is evaluated at once per draw
-(:func:`fwland.sweep.evaluate_trace`). A run is a ground false positive when the landing is
+(:func:`fwland.study.sweep.evaluate_trace`). A run is a ground false positive when the landing is
 missed or the detector reports flying while parked after the landing was detected.
 
 Writes ``<out>/sensor_study.csv`` and ``<out>/sensor_study.png``; prints ``name: value``
@@ -30,14 +30,14 @@ from pathlib import Path
 
 import numpy as np
 
-from fwland.airframes import AIRFRAMES
-from fwland.metrics import Aggregator, wilson_interval
-from fwland.params import make_params
-from fwland.report import fmt_metric, fmt_value
-from fwland.scenarios import nominal_draw
-from fwland.sensors import SensorConfig
-from fwland.sim import simulate
-from fwland.sweep import evaluate_trace
+from fwland.core.params import make_params
+from fwland.metrics.per_run import Aggregator, wilson_interval
+from fwland.sensing.sensors import SensorConfig
+from fwland.sim.airframes import AIRFRAMES
+from fwland.sim.scenarios import nominal_draw
+from fwland.sim.simulator import simulate
+from fwland.study.report import fmt_metric, fmt_value
+from fwland.study.sweep import evaluate_trace
 
 SENSORS = ("ms4525", "sdp33", "ideal")
 PATHS = ("kalman", "px4")

@@ -3,7 +3,7 @@
 Each subcommand lives in its own module ``fwland/cli/<name>.py`` exposing ``command`` (a
 click command). Modules are imported lazily so ``fwland --help`` stays fast and an optional
 extra missing for one command does not break the others. Library errors
-(:class:`fwland.errors.FwlandError`) become one line on stderr and exit code 2.
+(:class:`fwland.core.errors.FwlandError`) become one line on stderr and exit code 2.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from typing import Any
 import click
 
 from fwland import __version__
-from fwland.errors import FwlandError
+from fwland.core.errors import FwlandError
 
 #: subcommand name -> (module, one-line help)
 SUBCOMMANDS: dict[str, tuple[str, str]] = {

@@ -5,11 +5,11 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from fwland.cyclecsv import read_inputs_csv, write_output_csv
+from fwland.core.errors import FwlandError
+from fwland.core.params import make_params, merge_values, parse_assignments, read_params_file
+from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, get_profile
 from fwland.detector.fixedwing import DetectorOutput, rate_note, run_fast
-from fwland.errors import FwlandError
-from fwland.params import make_params, merge_values, parse_assignments, read_params_file
-from fwland.profiles import DEFAULT_PROFILE, PROFILES, get_profile
+from fwland.io.cyclecsv import read_inputs_csv, write_output_csv
 
 PROFILE_NAMES = ", ".join(PROFILES)
 

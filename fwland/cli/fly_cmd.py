@@ -1,4 +1,4 @@
-"""``fwland fly`` and ``fwland airframes``: thin shells over :mod:`fwland.flight`."""
+"""``fwland fly`` and ``fwland airframes``: thin shells over :mod:`fwland.sim.flight`."""
 
 from __future__ import annotations
 
@@ -6,11 +6,11 @@ import math
 
 import click
 
-from fwland.airframes import AIRFRAMES
-from fwland.estimation import AIRSPEED_PATHS
-from fwland.profiles import DEFAULT_PROFILE
-from fwland.scenarios import SCENARIO_NAMES
-from fwland.sensors import AIRSPEED_SENSORS, FAULTS
+from fwland.core.profiles import DEFAULT_PROFILE
+from fwland.sensing.estimation import AIRSPEED_PATHS
+from fwland.sensing.sensors import AIRSPEED_SENSORS, FAULTS
+from fwland.sim.airframes import AIRFRAMES
+from fwland.sim.scenarios import SCENARIO_NAMES
 
 
 @click.command(name="fly")
@@ -61,8 +61,8 @@ def fly_command(
       fwland fly --airframe zagi --scenario hand_launch --seed 3 -o run/
       fwland fly --airframe zagi --scenario approach --sensor sdp33 --airspeed-path px4 -o run/
     """
-    from fwland.flight import fly_to_dir
-    from fwland.sensors import SensorConfig
+    from fwland.sensing.sensors import SensorConfig
+    from fwland.sim.flight import fly_to_dir
 
     sensor_config = SensorConfig(airspeed_sensor=sensor, fault=fault)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from fwland.params import (
+from fwland.core.params import (
     format_table,
     make_params,
     merge_values,
@@ -12,7 +12,7 @@ from fwland.params import (
     read_params_file,
     write_params_file,
 )
-from fwland.profiles import DEFAULT_PROFILE, PROFILES, get_profile, profiles_table
+from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, get_profile, profiles_table
 
 PROFILE_NAMES = ", ".join(PROFILES)
 

@@ -1,4 +1,5 @@
-"""``fwland replay``: replay a PX4 ULog through the land detector (a shell over fwland.replay)."""
+"""``fwland replay``: replay a PX4 ULog through the land detector (a shell over
+fwland.logs.replay)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from fwland.replay import DEFAULT_TOLERANCE_S, format_report, replay, write_outputs
+from fwland.logs.replay import DEFAULT_TOLERANCE_S, format_report, replay, write_outputs
 
 
 @click.command(name="replay")

@@ -1,4 +1,4 @@
-"""``fwland sweep``: a thin shell over :func:`fwland.sweep.run_sweep` (issue 5, issue 6)."""
+"""``fwland sweep``: a thin shell over :func:`fwland.study.sweep.run_sweep` (issue 5, issue 6)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from typing import Any
 
 import click
 
-from fwland.sweep import AIRSPEED_PATH_CHOICES, DEFAULT_RUNS, SweepConfig
+from fwland.study.sweep import AIRSPEED_PATH_CHOICES, DEFAULT_RUNS, SweepConfig
 
 HELP = f"""Sweep LNDFW_* parameters over Monte Carlo JSBSim flights; reports per airframe.
 
@@ -117,8 +117,8 @@ def _progress_bar(enabled: bool) -> tuple[Any, Any]:
 )
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary table.")
 def sweep_command(quiet: bool, **kw: Any) -> None:
-    from fwland.report import summary_lines
-    from fwland.sweep import run_sweep
+    from fwland.study.report import summary_lines
+    from fwland.study.sweep import run_sweep
 
     config = SweepConfig(
         airframes=tuple(kw["airframes"]),

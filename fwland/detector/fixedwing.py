@@ -42,11 +42,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.params import ParamSet
+from fwland.core.profiles import Profile
 from fwland.detector.commander import AutoDisarm
 from fwland.detector.hysteresis import Hysteresis, seconds_to_us
 from fwland.detector.inputs import DetectorInputs
-from fwland.params import ParamSet
-from fwland.profiles import Profile
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from fwland.params import ParamSet
+from fwland.core.params import ParamSet
 
 WAITING_FOR_LAUNCH = 0
 LAUNCH_DETECTED_DISABLED_MOTOR = 1

@@ -37,6 +37,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.params import ParamSet
+from fwland.core.profiles import Profile
 from fwland.detector.commander import arming_start_index
 from fwland.detector.fixedwing import (
     A_ACC,
@@ -58,8 +60,6 @@ from fwland.detector.fixedwing import (
 )
 from fwland.detector.hysteresis import earliest_elapsed_index, seconds_to_us
 from fwland.detector.inputs import DetectorInputs
-from fwland.params import ParamSet
-from fwland.profiles import Profile
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]

@@ -11,9 +11,9 @@ import pytest
 from click.testing import CliRunner
 
 from fwland.cli import cli
-from fwland.cyclecsv import read_inputs_csv, write_inputs_csv
+from fwland.core.params import make_params
 from fwland.detector.fixedwing import OUTPUT_COLUMNS, run_reference
-from fwland.params import make_params
+from fwland.io.cyclecsv import read_inputs_csv, write_inputs_csv
 from tests.unit.test_detector import cycles
 
 

@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from fwland.airframes import AIRFRAMES
 from fwland.cli import cli
-from fwland.trace import BOOL_COLUMNS, EVENT_NAMES, FLOAT_COLUMNS
+from fwland.core.trace import BOOL_COLUMNS, EVENT_NAMES, FLOAT_COLUMNS
+from fwland.sim.airframes import AIRFRAMES
 
 
 def run(*args: str) -> tuple[int, str, str]:

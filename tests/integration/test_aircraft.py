@@ -1,7 +1,7 @@
 """Plausibility of the three JSBSim airframes (issue 3, SPEC 12): flight, stall, thrust, ground.
 
 Each check runs the real model in a fresh FGFDMExec at the airframe's recommended step
-(:attr:`fwland.airframes.Airframe.physics_dt_s`). Definitions used here:
+(:attr:`fwland.sim.airframes.Airframe.physics_dt_s`). Definitions used here:
 
 - Level flight "held": a pitch/throttle hold written below (pitch from altitude and climb rate,
   throttle from airspeed, wings level on aileron) keeps altitude within 2 m and true airspeed
@@ -30,7 +30,7 @@ from typing import Any
 
 import pytest
 
-from fwland.airframes import (
+from fwland.sim.airframes import (
     AIRFRAMES,
     N_PER_LBF,
     Airframe,

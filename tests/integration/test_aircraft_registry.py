@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from fwland.airframes import (
+from fwland.core.errors import FwlandError
+from fwland.sim.airframes import (
     AIRCRAFT_DIR_ENV,
     AIRFRAMES,
     aircraft_dir,
@@ -15,7 +16,6 @@ from fwland.airframes import (
     get_airframe,
     model_path,
 )
-from fwland.errors import FwlandError
 
 
 def _contacts(name: str) -> list[tuple[str, str]]:

@@ -11,8 +11,8 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from fwland.errors import FwlandError
-from fwland.executors import DaskExecutor, ProcessExecutor, TaskFailure
+from fwland.core.errors import FwlandError
+from fwland.study.executors import DaskExecutor, ProcessExecutor, TaskFailure
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
 from test_executors import (

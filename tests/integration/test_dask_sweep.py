@@ -15,7 +15,7 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from fwland.sweep import SweepConfig, run_sweep
+from fwland.study.sweep import SweepConfig, run_sweep
 
 pytestmark = pytest.mark.jsbsim
 

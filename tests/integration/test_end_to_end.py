@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from fwland.airframes import AIRFRAMES
 from fwland.cli import cli
-from fwland.scenarios import draw_scenario
+from fwland.sim.airframes import AIRFRAMES
+from fwland.sim.scenarios import draw_scenario
 
 pytestmark = pytest.mark.jsbsim
 

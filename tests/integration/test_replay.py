@@ -1,4 +1,4 @@
-"""fwland.replay on the bundled real PX4 v1.11.3 log and on synthetic held inputs (issue 7).
+"""fwland.logs.replay on the bundled real PX4 v1.11.3 log and on synthetic held inputs (issue 7).
 
 The real log: tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg (read-only; skipped if missing).
 """
@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fwland import replay, ulog
+from fwland.core.errors import FwlandError
+from fwland.core.params import make_params
 from fwland.detector import fixedwing
-from fwland.errors import FwlandError
-from fwland.params import make_params
+from fwland.logs import replay, ulog
 
 REPO = Path(__file__).resolve().parents[2]
 LOG = REPO / "tests" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
@@ -99,7 +99,7 @@ def test_profile_that_does_not_fit_the_logs_parameters_is_a_clear_error() -> Non
 def test_outputs_are_written_and_detector_inputs_round_trip(
     base: replay.ReplayResult, tmp_path: Path
 ) -> None:
-    from fwland import cyclecsv
+    from fwland.io import cyclecsv
 
     paths = replay.write_outputs(base, tmp_path, plot=False)
     assert [p.name for p in paths] == [

@@ -20,8 +20,8 @@ from pathlib import Path
 import psutil
 import pytest
 
-from fwland.faults import FAULT_DIR_ENV, FAULT_ENV
-from fwland.runstore import RECORDS_NAME, store_path
+from fwland.study.faults import FAULT_DIR_ENV, FAULT_ENV
+from fwland.study.runstore import RECORDS_NAME, store_path
 
 pytestmark = pytest.mark.jsbsim
 
@@ -165,7 +165,7 @@ def test_a_diverging_run_is_reported_and_the_sweep_goes_on(tmp_path: Path) -> No
 
 
 def test_runs_that_time_out_are_reported_and_the_sweep_goes_on(tmp_path: Path) -> None:
-    from fwland.sweep import SweepConfig, run_sweep
+    from fwland.study.sweep import SweepConfig, run_sweep
 
     config = SweepConfig(
         airframes=(AIRFRAME,),

@@ -6,9 +6,9 @@ import math
 
 import pytest
 
-from fwland.airframes import AIRFRAMES, get_airframe
-from fwland.errors import FwlandError
-from fwland.scenarios import (
+from fwland.core.errors import FwlandError
+from fwland.sim.airframes import AIRFRAMES, get_airframe
+from fwland.sim.scenarios import (
     SCENARIO_NAMES,
     SURFACES,
     THROW_ACCEL_RANGE_M_S2,

@@ -1,4 +1,5 @@
-"""fwland.sim on the real JSBSim models: approaches, belly slides, throws, truth, determinism."""
+"""fwland.sim.simulator on the real JSBSim models: approaches, belly slides, throws, truth,
+determinism."""
 
 from __future__ import annotations
 
@@ -10,10 +11,10 @@ from functools import cache
 import numpy as np
 import pytest
 
-from fwland.airframes import AIRFRAMES, get_airframe
-from fwland.scenarios import draw_scenario, nominal_draw
-from fwland.sim import SimulationDiverged, SimulationTimeout, first_rest_s, simulate
-from fwland.trace import Trace
+from fwland.core.trace import Trace
+from fwland.sim.airframes import AIRFRAMES, get_airframe
+from fwland.sim.scenarios import draw_scenario, nominal_draw
+from fwland.sim.simulator import SimulationDiverged, SimulationTimeout, first_rest_s, simulate
 
 pytestmark = pytest.mark.jsbsim
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from fwland.sweep import SweepConfig, run_sweep
+from fwland.study.sweep import SweepConfig, run_sweep
 
 pytestmark = pytest.mark.jsbsim
 

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import pytest
 
-from fwland.airframes import AIRFRAMES
-from fwland.params import make_params, param_specs
-from fwland.scenarios import nominal_draw
-from fwland.sensors import SensorConfig
-from fwland.sim import simulate
-from fwland.sweep import evaluate_trace
+from fwland.core.params import make_params, param_specs
+from fwland.sensing.sensors import SensorConfig
+from fwland.sim.airframes import AIRFRAMES
+from fwland.sim.scenarios import nominal_draw
+from fwland.sim.simulator import simulate
+from fwland.study.sweep import evaluate_trace
 
 pytestmark = pytest.mark.jsbsim
 

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import pytest
 
-from fwland.params import make_params
-from fwland.scenarios import nominal_draw
-from fwland.sensors import SensorConfig
-from fwland.sim import simulate
-from fwland.sweep import evaluate_trace
+from fwland.core.params import make_params
+from fwland.sensing.sensors import SensorConfig
+from fwland.sim.scenarios import nominal_draw
+from fwland.sim.simulator import simulate
+from fwland.study.sweep import evaluate_trace
 
 pytestmark = pytest.mark.jsbsim
 

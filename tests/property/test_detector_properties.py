@@ -15,12 +15,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fwland.core.params import ParamSet, make_params
+from fwland.core.profiles import PROFILES
 from fwland.detector import vectorized
 from fwland.detector.fixedwing import run_fast, run_grid, run_reference
 from fwland.detector.hysteresis import hysteresis_reference, rise_delayed
 from fwland.detector.inputs import DetectorInputs
-from fwland.params import ParamSet, make_params
-from fwland.profiles import PROFILES
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,9 @@ import numpy as np
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from fwland.cyclecsv import parse_inputs_csv, read_inputs_csv
+from fwland.core.errors import FwlandError
 from fwland.detector.inputs import COLUMNS, DetectorInputs
-from fwland.errors import FwlandError
+from fwland.io.cyclecsv import parse_inputs_csv, read_inputs_csv
 
 NAMES = list(COLUMNS)
 REQUIRED = [c for c, (_t, req, _d) in COLUMNS.items() if req]

@@ -13,15 +13,15 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fwland.errors import FwlandError
-from fwland.params import (
+from fwland.core.errors import FwlandError
+from fwland.core.params import (
     param_specs,
     parse_assignments,
     parse_grid,
     parse_params_text,
     read_params_file,
 )
-from fwland.profiles import PROFILES
+from fwland.core.profiles import PROFILES
 
 NAMES = sorted({n for p in PROFILES for s in param_specs(p).values() for n in (s.name, *s.aliases)})
 NUMBERS = st.one_of(

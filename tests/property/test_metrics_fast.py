@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from fwland.metrics import POINT_METRICS, Truth, run_metrics, run_metrics_reference
+from fwland.metrics.per_run import POINT_METRICS, Truth, run_metrics, run_metrics_reference
 
 N = 400
 T = np.round(np.arange(N) * 0.05, 6)  # 20 s at 20 Hz

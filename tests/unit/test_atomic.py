@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from fwland.atomic import (
+from fwland.io.atomic import (
     atomic_open,
     atomic_path,
     atomic_write_bytes,

@@ -7,10 +7,10 @@ from typing import Any
 import numpy as np
 import pytest
 
+from fwland.core.errors import ParamError
+from fwland.core.params import make_params
 from fwland.detector.fixedwing import run_fast, run_grid, run_reference
 from fwland.detector.inputs import DetectorInputs
-from fwland.errors import ParamError
-from fwland.params import make_params
 
 RATE_HZ = 100.0
 

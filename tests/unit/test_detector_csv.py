@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fwland.cyclecsv import parse_inputs_csv, read_inputs_csv, write_inputs_csv, write_output_csv
+from fwland.core.errors import InputFileError
+from fwland.core.params import make_params
 from fwland.detector.fixedwing import OUTPUT_COLUMNS, run_fast
-from fwland.errors import InputFileError
-from fwland.params import make_params
+from fwland.io.cyclecsv import parse_inputs_csv, read_inputs_csv, write_inputs_csv, write_output_csv
 from tests.unit.test_detector import cycles
 
 REQUIRED = (

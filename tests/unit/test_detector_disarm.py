@@ -134,9 +134,9 @@ def test_fast_form_solves_rearm_and_clamp_without_the_reference(
 ) -> None:
     """Two flights with a re-arm between them, and a launch clamp while flying: extra
     passes with the derived armed state / clamp rows solve them, no reference fallback."""
+    from fwland.core.params import make_params
     from fwland.detector import vectorized
     from fwland.detector.fixedwing import run_grid, run_reference
-    from fwland.params import make_params
 
     n = 2500
     armed = np.ones(n, dtype=bool)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fwland.core.params import make_params, parse_grid
+from fwland.core.seeding import rng
 from fwland.detector.fixedwing import grid_points, run_grid, run_reference
-from fwland.params import make_params, parse_grid
-from fwland.seeding import rng
 from tests.unit.test_detector import cycles
 
 

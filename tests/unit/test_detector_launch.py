@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from fwland.core.params import make_params
 from fwland.detector.launch import (
     FLYING,
     LAUNCH_DETECTED_DISABLED_MOTOR,
     launch_states,
     launch_waiting,
 )
-from fwland.params import make_params
 
 T = np.arange(100) / 100.0
 ON = make_params(overrides={"FW_LAUN_DETCN_ON": 1})

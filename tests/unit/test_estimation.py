@@ -11,8 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_sensors_synth import rest_trace, synthetic_trace, throw_trace
 
-from fwland import seeding
-from fwland.estimation import (
+from fwland.core import seeding
+from fwland.core.trace import Trace
+from fwland.sensing.cycles import estimate_airspeed, hold, longitudinal_accel
+from fwland.sensing.estimation import (
     WINDOW_S,
     AirspeedEstimate,
     KalmanConfig,
@@ -24,9 +26,7 @@ from fwland.estimation import (
     signed_sqrt_tas,
     window_average,
 )
-from fwland.inputs import estimate_airspeed, hold, longitudinal_accel
-from fwland.sensors import PitotSamples, SensorConfig, ar1, simulate_imu, simulate_pitot
-from fwland.trace import Trace
+from fwland.sensing.sensors import PitotSamples, SensorConfig, ar1, simulate_imu, simulate_pitot
 
 MS4525 = SensorConfig(airspeed_sensor="ms4525", pitot_offset_pa=0.0)
 QUIET = SensorConfig(

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from fwland.errors import FwlandError
-from fwland.executors import (
+from fwland.core.errors import FwlandError
+from fwland.study.executors import (
     ProcessExecutor,
     SerialExecutor,
     TaskFailure,
@@ -180,7 +180,7 @@ CTRL_C_SCRIPT = textwrap.dedent(
     import sys, time
     sys.path.insert(0, {here!r})
     from test_executors import sleep_task
-    from fwland.executors import ProcessExecutor
+    from fwland.study.executors import ProcessExecutor
     ex = ProcessExecutor(2)
     it = ex.imap_unordered(sleep_task, [60.0] * 4)
     try:

@@ -1,4 +1,4 @@
-"""Test-only fault injection (fwland.faults) is off by default and precise when on."""
+"""Test-only fault injection (fwland.study.faults) is off by default and precise when on."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from fwland.executors import ProcessExecutor, TaskFailure
-from fwland.faults import FAULT_DIR_ENV, FAULT_ENV, injected_fault, maybe_inject
+from fwland.study.executors import ProcessExecutor, TaskFailure
+from fwland.study.faults import FAULT_DIR_ENV, FAULT_ENV, injected_fault, maybe_inject
 
 
 def test_off_unless_the_variable_is_set(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from test_sensors_synth import constant_trace, rest_trace, throw_trace
 
+from fwland.core.errors import FwlandError
+from fwland.core.params import make_params
 from fwland.detector.inputs import COLUMNS
-from fwland.errors import FwlandError
-from fwland.inputs import build_detector_inputs, cycle_times, hold
-from fwland.params import make_params
-from fwland.sensors import SensorConfig
+from fwland.sensing.cycles import build_detector_inputs, cycle_times, hold
+from fwland.sensing.sensors import SensorConfig
 
 SENSOR = SensorConfig()
 

@@ -4,22 +4,22 @@ import subprocess
 import sys
 
 PURE_CORE = [
-    "fwland.trace",
+    "fwland.core.trace",
     "fwland.detector.inputs",
-    "fwland.sensors",
-    "fwland.estimation",
-    "fwland.inputs",
-    "fwland.params",
-    "fwland.profiles",
+    "fwland.sensing.sensors",
+    "fwland.sensing.estimation",
+    "fwland.sensing.cycles",
+    "fwland.core.params",
+    "fwland.core.profiles",
     "fwland.detector.hysteresis",
     "fwland.detector.fixedwing",
     "fwland.detector.vectorized",
     "fwland.detector.commander",
     "fwland.detector.launch",
-    "fwland.metrics",
-    "fwland.seeding",
-    "fwland.airframes",
-    "fwland.scenarios",
+    "fwland.metrics.per_run",
+    "fwland.core.seeding",
+    "fwland.sim.airframes",
+    "fwland.sim.scenarios",
 ]
 
 

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from fwland.metrics import (
+from fwland.metrics.per_run import (
     Aggregator,
     MetricSettings,
     Truth,
@@ -234,12 +234,12 @@ def test_delay_statistics_use_only_runs_with_a_touchdown() -> None:
 
 
 def test_metrics_is_pure_core() -> None:
-    """fwland.metrics imports no jsbsim, click, matplotlib or tqdm (DESIGN: pure core)."""
+    """fwland.metrics.per_run imports no jsbsim, click, matplotlib or tqdm (DESIGN: pure core)."""
     import subprocess
     import sys
 
     code = (
-        "import sys, fwland.metrics\n"
+        "import sys, fwland.metrics.per_run\n"
         "print(','.join(m for m in ('jsbsim', 'click', 'matplotlib', 'tqdm') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from fwland.errors import FwlandError, InputFileError, ParamError
-from fwland.params import (
+from fwland.core.errors import FwlandError, InputFileError, ParamError
+from fwland.core.params import (
     canonical_name,
     display_name,
     make_params,
@@ -19,7 +19,7 @@ from fwland.params import (
     read_params_file,
     write_params_file,
 )
-from fwland.profiles import DEFAULT_PROFILE, PROFILES, get_profile
+from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, get_profile
 
 
 def test_spec_2_4_defaults_and_ranges() -> None:
@@ -91,7 +91,7 @@ def test_adding_a_profile_is_data(monkeypatch: pytest.MonkeyPatch) -> None:
     """A new release is one Profile entry: no detector code changes."""
     import numpy as np
 
-    from fwland import profiles
+    from fwland.core import profiles
     from fwland.detector.fixedwing import run_grid, run_reference
     from tests.unit.test_detector import cycles
 

@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 
-from fwland.metrics import POINT_METRICS, aggregate_columns
-from fwland.report import (
+from fwland.metrics.per_run import POINT_METRICS, aggregate_columns
+from fwland.study.report import (
     AGG_KEY_COLUMNS,
     CsvTable,
     aggregate_header,

@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fwland.errors import FwlandError, InputFileError
-from fwland.runstore import (
+from fwland.core.errors import FwlandError, InputFileError
+from fwland.study.runstore import (
     RECORDS_NAME,
     RunStore,
     fingerprint,
@@ -147,7 +147,7 @@ def test_one_sweep_per_directory_at_a_time(tmp_path: Path) -> None:
 KILL_SCRIPT = textwrap.dedent(
     """
     import os, signal, sys
-    from fwland.runstore import RunStore
+    from fwland.study.runstore import RunStore
     store = RunStore.open(sys.argv[1], {{"runs": 1000}}, resume={resume})
     for i in range(1000):
         if str(i) in store:

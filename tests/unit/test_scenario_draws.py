@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from fwland.airframes import get_airframe
-from fwland.scenarios import (
+from fwland.sim.airframes import get_airframe
+from fwland.sim.scenarios import (
     THROW_ACCEL_RANGE_M_S2,
     THROW_DURATION_RANGE_S,
     draw_scenario,

@@ -1,6 +1,6 @@
 import numpy as np
 
-from fwland.seeding import int_seed, rng
+from fwland.core.seeding import int_seed, rng
 
 
 def test_streams_are_reproducible_and_independent() -> None:

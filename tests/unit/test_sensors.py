@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from test_sensors_synth import constant_trace, rest_trace
 
-from fwland.errors import FwlandError
-from fwland.estimation import RHO0_KG_M3, WINDOW_S, px4_airspeed
-from fwland.inputs import build_detector_inputs
-from fwland.sensors import (
+from fwland.core.errors import FwlandError
+from fwland.sensing.cycles import build_detector_inputs
+from fwland.sensing.estimation import RHO0_KG_M3, WINDOW_S, px4_airspeed
+from fwland.sensing.sensors import (
     PITOT_PRESETS,
     SensorConfig,
     butterworth2_impulse,

@@ -6,8 +6,8 @@ from typing import Any
 
 import numpy as np
 
-from fwland.sensors import G_M_S2
-from fwland.trace import FLOAT_COLUMNS, Trace
+from fwland.core.trace import FLOAT_COLUMNS, Trace
+from fwland.sensing.sensors import G_M_S2
 
 
 def synthetic_trace(

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from fwland.errors import FwlandError
-from fwland.sweep import SweepConfig, default_grid, plan_sweep, task_key
+from fwland.core.errors import FwlandError
+from fwland.study.sweep import SweepConfig, default_grid, plan_sweep, task_key
 
 
 def test_default_grid_brackets_both_profiles_defaults() -> None:

@@ -1,4 +1,4 @@
-"""fwland.ulog: reading PX4 logs and resampling them onto the detector's cycle clock (SPEC 10).
+"""fwland.logs.ulog: reading PX4 logs and resampling them onto the detector's cycle clock (SPEC 10).
 
 The resampling tests build topics from plain arrays (no log file); the reading tests use the
 bundled real log tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg (skipped only if it is missing).
@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fwland import ulog
-from fwland.errors import FwlandError, InputFileError
+from fwland.core.errors import FwlandError, InputFileError
+from fwland.logs import ulog
 
 REPO = Path(__file__).resolve().parents[2]
 LOG = REPO / "tests" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
@@ -225,7 +225,7 @@ def test_importing_ulog_and_replay_loads_neither_pyulog_nor_matplotlib() -> None
     import sys
 
     code = (
-        "import sys, fwland.ulog, fwland.replay, fwland.cli.replay_cmd\n"
+        "import sys, fwland.logs.ulog, fwland.logs.replay, fwland.cli.replay_cmd\n"
         "print(','.join(m for m in ('pyulog', 'matplotlib') if m in sys.modules))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

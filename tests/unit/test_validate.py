@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from fwland.errors import FwlandError, InputFileError
-from fwland.validate import (
+from fwland.core.errors import FwlandError, InputFileError
+from fwland.study.checks import (
     check_choice,
     check_choices,
     check_count,

@@ -1,8 +1,9 @@
 """Trace -> detector-cycle inputs (SPEC 6, 9.1): sensors, airspeed path, hold at the cycle.
 
-Pure: the Trace (truth) goes through the seeded sensor models of :mod:`fwland.sensors` and one
-airspeed path of :mod:`fwland.estimation`, and every signal is sampled at the profile's detector
-rate (100 Hz in px4-1.18, 50 Hz in px4-1.8) by holding the last sample at or before the cycle.
+Pure: the Trace (truth) goes through the seeded sensor models of :mod:`fwland.sensing.sensors` and
+one airspeed path of :mod:`fwland.sensing.estimation`, and every signal is sampled at the profile's
+detector rate (100 Hz in px4-1.18, 50 Hz in px4-1.8) by holding the last sample at or before the
+cycle.
 
 - Cycles at ``t0 + k / rate_hz`` over the trace; the local position arrives every cycle
   (``lpos_age_s`` 0).
@@ -25,9 +26,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.errors import FwlandError
+from fwland.core.profiles import get_profile
+from fwland.core.trace import Trace
 from fwland.detector.inputs import DetectorInputs
-from fwland.errors import FwlandError
-from fwland.estimation import (
+from fwland.sensing.estimation import (
     AIRSPEED_PATHS,
     WINDOW_S,
     AirspeedEstimate,
@@ -35,8 +38,7 @@ from fwland.estimation import (
     kalman_airspeed,
     px4_airspeed,
 )
-from fwland.profiles import get_profile
-from fwland.sensors import (
+from fwland.sensing.sensors import (
     G_M_S2,
     ImuSamples,
     SensorConfig,
@@ -45,10 +47,9 @@ from fwland.sensors import (
     simulate_pitot,
     simulate_velocity,
 )
-from fwland.trace import Trace
 
 if TYPE_CHECKING:
-    from fwland.params import ParamSet
+    from fwland.core.params import ParamSet
 
 FloatArray = npt.NDArray[np.float64]
 _EPS_S = 1e-9
@@ -142,8 +143,8 @@ def _launch_waiting(
 ) -> npt.NDArray[np.bool_]:
     if not (meta_flag(trace.meta, "launch_detection_on") and get_profile(profile).launch_clamp):
         return np.zeros(t_s.size, dtype=bool)
+    from fwland.core.params import make_params
     from fwland.detector.launch import launch_waiting
-    from fwland.params import make_params
 
     # The flown scenario decides FW_LAUN_DETCN_ON; the other FW_LAUN_* come from ``params``.
     ps = (params if params is not None else make_params(profile)).with_values(

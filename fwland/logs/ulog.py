@@ -40,8 +40,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.errors import FwlandError, InputFileError
 from fwland.detector.inputs import DetectorInputs
-from fwland.errors import FwlandError, InputFileError
 
 FloatArray = npt.NDArray[np.float64]
 

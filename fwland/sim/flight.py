@@ -5,12 +5,13 @@ their own files next to these from the returned :class:`Flight` (``flight.trace`
 
 Formats (byte-stable for the same inputs, DESIGN rule 11):
 
-- ``trace.csv``: every :meth:`fwland.trace.Trace.columns` column, unit-suffixed header, floats
+- ``trace.csv``: every :meth:`fwland.core.trace.Trace.columns` column, unit-suffixed header, floats
   as ``%.6f``, booleans as ``0``/``1``.
 - ``events.json``: airframe, scenario, seed, draw index, jsbsim version, the event times
   (``null`` when absent), ``failed_launch``, the draw values and the trace meta.
-- ``detector_inputs.csv``: the SPEC 9.1 detector-cycle table (:mod:`fwland.inputs`, written by
-  :mod:`fwland.cyclecsv`), read unchanged by ``fwland detect``; ``detector_inputs.json`` names
+- ``detector_inputs.csv``: the SPEC 9.1 detector-cycle table (:mod:`fwland.sensing.cycles`, written
+by
+  :mod:`fwland.io.cyclecsv`), read unchanged by ``fwland detect``; ``detector_inputs.json`` names
   the sensor settings, airspeed path, profile and seed that made it.
 """
 
@@ -26,12 +27,12 @@ from typing import Any
 
 import numpy as np
 
+from fwland.core.errors import FwlandError
+from fwland.core.profiles import DEFAULT_PROFILE, get_profile
+from fwland.core.trace import Trace
 from fwland.detector.inputs import DetectorInputs
-from fwland.errors import FwlandError
-from fwland.profiles import DEFAULT_PROFILE, get_profile
-from fwland.scenarios import ScenarioDraw, draw_scenario
-from fwland.sensors import SensorConfig
-from fwland.trace import Trace
+from fwland.sensing.sensors import SensorConfig
+from fwland.sim.scenarios import ScenarioDraw, draw_scenario
 
 FLOAT_FORMAT = "%.6f"
 
@@ -114,7 +115,7 @@ def fly_to_dir(
 
     Bad airframe/scenario/seed/path/profile raise :class:`FwlandError` before anything is written.
     """
-    from fwland.inputs import airspeed_signals, build_detector_inputs, check_airspeed_path
+    from fwland.sensing.cycles import airspeed_signals, build_detector_inputs, check_airspeed_path
 
     if seed < 0:
         raise FwlandError(f"--seed must be >= 0, got {seed}")
@@ -122,7 +123,7 @@ def fly_to_dir(
     check_airspeed_path(airspeed_path)
     get_profile(profile)
     draw = draw_scenario(airframe, scenario, seed, draw_index)
-    from fwland.sim import simulate  # JSBSim only once the inputs are valid
+    from fwland.sim.simulator import simulate  # JSBSim only once the inputs are valid
 
     trace = simulate(draw, rate_hz=rate_hz, timeout_s=timeout_s)
     out = Path(out_dir)
@@ -133,7 +134,7 @@ def fly_to_dir(
         "trace.csv": write_trace_csv(trace, out / "trace.csv"),
         "events.json": write_events_json(trace, out / "events.json"),
     }
-    from fwland.cyclecsv import write_inputs_csv
+    from fwland.io.cyclecsv import write_inputs_csv
 
     inputs = build_detector_inputs(
         trace, sensor=sensor, airspeed_path=airspeed_path, profile=profile, seed=seed
@@ -147,7 +148,7 @@ def fly_to_dir(
         json.dumps(_jsonable(side), indent=2, sort_keys=True) + "\n"
     )
     if plot:
-        from fwland.plots import plot_flight
+        from fwland.sim.plot import plot_flight
 
         sig = airspeed_signals(trace, sensor, seed=seed)
         est = {

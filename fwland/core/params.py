@@ -2,7 +2,7 @@
 
 One registry drives everything: :func:`param_specs` combines the per-name metadata below (unit,
 MAVLink type, description) with each profile's (default, min, max) from
-:mod:`fwland.profiles`. :class:`ParamSet` is a frozen, validated set of values for one profile.
+:mod:`fwland.core.profiles`. :class:`ParamSet` is a frozen, validated set of values for one profile.
 
 Names are PX4's. ``LNDFW_VELI_MAX`` and ``LNDFW_XYACC_MAX`` name the same acceleration threshold
 (SPEC 2.4) and both are accepted in every profile; the profile's own PX4 name is the canonical
@@ -23,9 +23,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
-from fwland.atomic import atomic_open
-from fwland.errors import InputFileError, ParamError
-from fwland.profiles import DEFAULT_PROFILE, PROFILES, Profile, get_profile
+from fwland.core.errors import InputFileError, ParamError
+from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, Profile, get_profile
+from fwland.io.atomic import atomic_open
 
 #: MAVLink MAV_PARAM_TYPE values used by PX4 (SPEC 9.2).
 MAV_PARAM_TYPE_INT32 = 6
@@ -243,7 +243,7 @@ class ParamSet:
 
     @property
     def profile_data(self) -> Profile:
-        """The :class:`~fwland.profiles.Profile` these values belong to."""
+        """The :class:`~fwland.core.profiles.Profile` these values belong to."""
         return get_profile(self.profile)
 
     def as_dict(self) -> dict[str, float]:

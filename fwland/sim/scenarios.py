@@ -1,9 +1,9 @@
 """Scenario families and their Monte Carlo draws, as frozen data (SPEC 7, SPEC 12.4).
 
-A :class:`ScenarioDraw` is everything :func:`fwland.sim.simulate` needs to fly one run: the
-airframe, the scenario family, the seed, the draw index and a flat mapping of drawn values
+A :class:`ScenarioDraw` is everything :func:`fwland.sim.simulator.simulate` needs to fly one run:
+the airframe, the scenario family, the seed, the draw index and a flat mapping of drawn values
 (floats, strings, bools; JSON-serialisable, unit in every name). Values come from
-``fwland.seeding.rng(seed, airframe, scenario, draw_index, "draw")``, so a sweep can enumerate
+``fwland.core.seeding.rng(seed, airframe, scenario, draw_index, "draw")``, so a sweep can enumerate
 draws in any order on any worker and get the same flights.
 
 Families (SPEC 7):
@@ -35,9 +35,9 @@ from typing import Any
 
 import numpy as np
 
-from fwland import seeding
-from fwland.airframes import AIRFRAMES, Airframe, get_airframe
-from fwland.errors import FwlandError
+from fwland.core import seeding
+from fwland.core.errors import FwlandError
+from fwland.sim.airframes import AIRFRAMES, Airframe, get_airframe
 
 SCENARIO_NAMES: tuple[str, ...] = ("approach", "hand_launch", "loiter", "ground_wind")
 

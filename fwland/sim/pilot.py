@@ -1,7 +1,7 @@
-"""A small autopilot that flies the scenario families (SPEC 7) in :mod:`fwland.sim`.
+"""A small autopilot that flies the scenario families (SPEC 7) in :mod:`fwland.sim.simulator`.
 
 Pure Python floats (no jsbsim, no numpy in the loop: it runs once per control step and must
-cost a few microseconds). :mod:`fwland.sim` calls :meth:`Pilot.update` with the true state
+cost a few microseconds). :mod:`fwland.sim.simulator` calls :meth:`Pilot.update` with the true state
 (SI, NED, radians) and writes the commands it leaves in its attributes to JSBSim.
 
 Loops (classic small-UAV structure, Beard & McLain ch. 6):

@@ -46,7 +46,7 @@ from multiprocessing.connection import Connection, wait
 from types import TracebackType
 from typing import Any, Literal, Protocol
 
-from fwland.errors import FwlandError
+from fwland.core.errors import FwlandError
 
 EXECUTOR_KINDS = ("process", "dask")
 FailureKind = Literal["exception", "timeout", "worker_died"]
@@ -540,7 +540,7 @@ class DaskExecutor:
                     processes=True,
                     dashboard_address=":0",  # any free port: 8787 may be taken
                     silence_logs=logging.CRITICAL,
-                    preload=["fwland.executors"],  # runs dask_setup() in each worker
+                    preload=["fwland.study.executors"],  # runs dask_setup() in each worker
                 )
             self._client = distributed.Client(self._cluster, set_as_default=False)
         else:

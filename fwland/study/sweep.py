@@ -3,18 +3,19 @@
 Tiers, each reusing what is upstream of it:
 
 1. **Simulation points** (airframe, scenario, draw): one JSBSim run each
-   (:func:`fwland.sim.simulate`), spread over an executor (:mod:`fwland.executors`: local
-   processes by default, or dask). Draw values and every random stream are keyed by
-   (seed, airframe, scenario, draw, stream) through :mod:`fwland.seeding`, so results do not
+   (:func:`fwland.sim.simulator.simulate`), spread over an executor (:mod:`fwland.study.executors`:
+   local processes by default, or dask). Draw values and every random stream are keyed by
+   (seed, airframe, scenario, draw, stream) through :mod:`fwland.core.seeding`, so results do not
    depend on worker count or order.
 2. **Sensor / estimation** per airspeed path (``kalman`` / ``px4``): the trace is reused.
 3. **Detector grid**: the whole grid (plus the PX4 default point when it is not on the grid) is
    evaluated at once per input table (:func:`fwland.detector.fixedwing.run_grid`), then
-   :func:`fwland.metrics.run_metrics`. A worker returns only these compact per-point metrics.
+   :func:`fwland.metrics.per_run.run_metrics`. A worker returns only these compact per-point
+   metrics.
 
-Finished runs are appended to the run store (:mod:`fwland.runstore`) as they complete (safe
+Finished runs are appended to the run store (:mod:`fwland.study.runstore`) as they complete (safe
 against a killed process; ``resume=True`` continues). The reports are then streamed from the
-store in a fixed order (airframe, scenario, draw) by :func:`fwland.report.write_reports`: rows
+store in a fixed order (airframe, scenario, draw) by :func:`fwland.study.report.write_reports`: rows
 go straight to disk, only the per-point delay arrays needed for quantiles are held; files are
 written atomically, the ``<airframe>.json`` completion marker last. A failed run (exception,
 timeout, dead worker) is a row with its reason, counted in the summary; the sweep goes on.
@@ -36,8 +37,8 @@ from typing import Any
 
 import numpy as np
 
-from fwland.errors import FwlandError
-from fwland.metrics import (
+from fwland.core.errors import FwlandError
+from fwland.metrics.per_run import (
     BOOL_METRICS,
     COUNT_METRICS,
     POINT_METRICS,
@@ -102,7 +103,7 @@ class SimTask:
     draw_index: int
     seed: int
     profile: str
-    sensor: Any  # fwland.sensors.SensorConfig (a plain frozen dataclass)
+    sensor: Any  # fwland.sensing.sensors.SensorConfig (a plain frozen dataclass)
     airspeed_paths: tuple[str, ...]
     base_values: tuple[tuple[str, float], ...]
     grid_names: tuple[str, ...]
@@ -208,7 +209,7 @@ class SweepResult:
 
 def default_grid(profile: str) -> dict[str, tuple[float, ...]]:
     """The default study grid: DEFAULT_GRID_SPEC clipped to the profile's PX4 ranges."""
-    from fwland.params import canonical_name, param_specs
+    from fwland.core.params import canonical_name, param_specs
 
     specs = param_specs(profile)
     out: dict[str, tuple[float, ...]] = {}
@@ -222,9 +223,9 @@ def default_grid(profile: str) -> dict[str, tuple[float, ...]]:
 
 
 def _check_scenarios(config: SweepConfig, airframes: Sequence[str]) -> dict[str, tuple[str, ...]]:
-    from fwland.airframes import get_airframe
-    from fwland.scenarios import SCENARIO_NAMES
-    from fwland.validate import check_choices
+    from fwland.sim.airframes import get_airframe
+    from fwland.sim.scenarios import SCENARIO_NAMES
+    from fwland.study.checks import check_choices
 
     wanted = check_choices(
         config.scenarios or DEFAULT_SCENARIOS,
@@ -244,8 +245,8 @@ def _check_scenarios(config: SweepConfig, airframes: Sequence[str]) -> dict[str,
 
 
 def _check_basics(c: SweepConfig) -> None:
-    from fwland.executors import EXECUTOR_KINDS
-    from fwland.validate import check_choice, check_count, check_scheduler_address, check_seed
+    from fwland.study.checks import check_choice, check_count, check_scheduler_address, check_seed
+    from fwland.study.executors import EXECUTOR_KINDS
 
     check_count(c.runs, option="--runs")
     check_seed(c.seed)
@@ -262,11 +263,11 @@ def _check_basics(c: SweepConfig) -> None:
 
 
 def _base_params(c: SweepConfig) -> Any:
-    from fwland.params import make_params, parse_assignments, read_params_file
+    from fwland.core.params import make_params, parse_assignments, read_params_file
 
     values: dict[str, float] = {}
     if c.params_file is not None:
-        from fwland.validate import check_input_file
+        from fwland.study.checks import check_input_file
 
         check_input_file(c.params_file, option="--params")
         values.update(read_params_file(c.params_file, c.profile).values)
@@ -277,11 +278,11 @@ def _base_params(c: SweepConfig) -> Any:
 
 def plan_sweep(config: SweepConfig) -> SweepPlan:
     """Validate every input and expand the grid; raises :class:`FwlandError` on bad input."""
-    from fwland.airframes import AIRFRAMES
-    from fwland.params import canonical_name, make_params, parse_assignments, parse_grid
-    from fwland.profiles import PROFILES
-    from fwland.sensors import AIRSPEED_SENSORS, SensorConfig
-    from fwland.validate import check_choice, check_choices, check_grid, check_output_dir
+    from fwland.core.params import canonical_name, make_params, parse_assignments, parse_grid
+    from fwland.core.profiles import PROFILES
+    from fwland.sensing.sensors import AIRSPEED_SENSORS, SensorConfig
+    from fwland.sim.airframes import AIRFRAMES
+    from fwland.study.checks import check_choice, check_choices, check_grid, check_output_dir
 
     _check_basics(config)
     check_choice(
@@ -384,7 +385,7 @@ def _points(
     point_values: tuple[tuple[float, ...], ...],
 ) -> tuple[Any, tuple[Any, ...]]:
     """(base ParamSet, point ParamSets), built once per worker process."""
-    from fwland.params import make_params
+    from fwland.core.params import make_params
 
     base = make_params(profile, dict(base_values))
     points = tuple(base.with_values(dict(zip(names, v, strict=True))) for v in point_values)
@@ -406,7 +407,7 @@ def evaluate_trace(
     ``points``: ParamSets of one profile; returns metrics with arrays ``(len(points),)``.
     """
     from fwland.detector.fixedwing import run_grid
-    from fwland.inputs import build_detector_inputs
+    from fwland.sensing.cycles import build_detector_inputs
 
     inputs = build_detector_inputs(
         trace,
@@ -424,9 +425,9 @@ def evaluate_trace(
 
 def run_sim_point(task: SimTask) -> dict[str, Any]:
     """Simulate one draw, then per airspeed path: sensors -> detector grid -> metrics."""
-    from fwland.faults import maybe_inject
-    from fwland.scenarios import draw_scenario
-    from fwland.sim import simulate
+    from fwland.sim.scenarios import draw_scenario
+    from fwland.sim.simulator import simulate
+    from fwland.study.faults import maybe_inject
 
     t0 = time.perf_counter()
     maybe_inject(task.key)
@@ -456,8 +457,8 @@ def run_sim_point(task: SimTask) -> dict[str, Any]:
 
 def outcome_record(task: SimTask, outcome: Any) -> dict[str, Any]:
     """The run-store record of a finished task (a result dict or a TaskFailure)."""
-    from fwland.executors import TaskFailure
-    from fwland.scenarios import draw_scenario
+    from fwland.sim.scenarios import draw_scenario
+    from fwland.study.executors import TaskFailure
 
     draw = dict(draw_scenario(task.airframe, task.scenario, task.seed, task.draw_index).values)
     if isinstance(outcome, TaskFailure):
@@ -475,9 +476,9 @@ def run_sweep(config: SweepConfig, progress: ProgressFn | None = None) -> SweepR
     Raises :class:`FwlandError` on bad input before any file is written. KeyboardInterrupt
     propagates after the workers are stopped; finished runs stay in the store for ``resume``.
     """
-    from fwland.atomic import remove_stale, remove_temporaries
-    from fwland.executors import make_executor
-    from fwland.runstore import RunStore
+    from fwland.io.atomic import remove_stale, remove_temporaries
+    from fwland.study.executors import make_executor
+    from fwland.study.runstore import RunStore
 
     plan = plan_sweep(config)
     out = plan.output_dir
@@ -498,7 +499,7 @@ def run_sweep(config: SweepConfig, progress: ProgressFn | None = None) -> SweepR
                     done += 1
                     if progress:
                         progress(done, total)
-        from fwland.report import write_reports
+        from fwland.study.report import write_reports
 
         files, summaries, failures = write_reports(plan, store.sorted_records(plan.sort_key))
         store.mark_complete()

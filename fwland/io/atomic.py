@@ -9,7 +9,8 @@ The sweep's "complete" pattern (issue 6) built on it:
 1. At the start of a sweep, :func:`remove_stale` deletes the completion markers (the
    ``<airframe>.json`` sidecars) the sweep will write, so an old report set cannot pass for the
    result of this run.
-2. Runs are persisted in the run store (:mod:`fwland.runstore`) as they finish; no report file is
+2. Runs are persisted in the run store (:mod:`fwland.study.runstore`) as they finish; no report
+file is
    written while the sweep runs.
 3. At the end, every report (CSV, PNG, .params) is written from the run store with
    :func:`atomic_write_text` / :func:`atomic_open`, and the ``<airframe>.json`` marker last.

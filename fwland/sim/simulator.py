@@ -1,13 +1,14 @@
-"""Fly one scenario draw in JSBSim and return its :class:`~fwland.trace.Trace` (SPEC 7, 12.5).
+"""Fly one scenario draw in JSBSim and return its :class:`~fwland.core.trace.Trace` (SPEC 7, 12.5).
 
 The only module that imports :mod:`jsbsim`. One fresh ``FGFDMExec`` per run (a reused one is not
 bit-identical, SPEC 12.5), console silenced, the model loaded from
-:func:`fwland.airframes.aircraft_dir`, wind written after ``run_ic()``, turbulence seeded through
-``simulation/randomseed`` from :func:`fwland.seeding.int_seed`, property node handles in the loop.
+:func:`fwland.sim.airframes.aircraft_dir`, wind written after ``run_ic()``, turbulence seeded
+through ``simulation/randomseed`` from :func:`fwland.core.seeding.int_seed`, property node handles
+in the loop.
 
 Rates: JSBSim integrates at the airframe's ``physics_dt_s`` or :data:`MIN_PHYSICS_HZ`,
 whichever is finer (an integer number of sub-steps per sample); the Python pilot
-(:mod:`fwland.autopilot`) and the recorder run once per output sample at ``rate_hz`` (default
+(:mod:`fwland.sim.pilot`) and the recorder run once per output sample at ``rate_hz`` (default
 200 Hz), so the Python work per JSBSim step stays small (see ``scripts/bench_sim.py``).
 
 Truth (SPEC 7): ``on_ground`` = any contact (wheel or structure) has weight on it, read per
@@ -33,11 +34,11 @@ from typing import Any
 import jsbsim
 import numpy as np
 
-from fwland import autopilot as ap
-from fwland import seeding
-from fwland.airframes import Airframe, aircraft_dir, get_airframe
-from fwland.scenarios import ScenarioDraw, runup_speed_m_s
-from fwland.trace import Trace
+from fwland.core import seeding
+from fwland.core.trace import Trace
+from fwland.sim import pilot as ap
+from fwland.sim.airframes import Airframe, aircraft_dir, get_airframe
+from fwland.sim.scenarios import ScenarioDraw, runup_speed_m_s
 
 FT_M = 0.3048
 LBF_N = 4.4482216152605

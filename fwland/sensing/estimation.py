@@ -2,7 +2,8 @@
 
 Both paths start from the same 50 ms window averages of the pitot's differential pressure
 (:func:`window_average`) and end at the airspeed selector's 10 Hz publications
-(:class:`AirspeedEstimate`), validated and held; the detector-rate hold is in :mod:`fwland.inputs`.
+(:class:`AirspeedEstimate`), validated and held; the detector-rate hold is in
+:mod:`fwland.sensing.cycles`.
 
 - ``px4`` (SPEC 5.1): window average, offset subtraction (the simulated offset is the residual
   after calibration, so the subtracted calibration is 0 by default), signed square root
@@ -28,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from fwland.sensors import PitotSamples
+from fwland.sensing.sensors import PitotSamples
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -157,7 +158,7 @@ def px4_airspeed(
 @dataclass(frozen=True)
 class KalmanConfig:
     """Tuning of the airspeed Kalman filter (SI). ``sigma_p_pa`` is the pressure noise of one
-    window average (from :meth:`fwland.sensors.SensorConfig.window_noise_pa`), floored at
+    window average (from :meth:`fwland.sensing.sensors.SensorConfig.window_noise_pa`), floored at
     ``min_sigma_p_pa`` so that an ideal sensor still has a positive R."""
 
     sigma_p_pa: float

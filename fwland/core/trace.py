@@ -1,9 +1,9 @@
 """Trace: one simulated flight as a struct of read-only numpy arrays (time on axis 0).
 
-Produced by :mod:`fwland.sim` (the only JSBSim importer), consumed by :mod:`fwland.inputs`
-(sensors -> detector-cycle inputs) and :mod:`fwland.metrics` (truth). All SI, unit in every
-name (SPEC 1). Frames: NED velocities (down positive), FRD body axes; specific force includes
-gravity (level at rest: ``f_z_m_s2 == -9.81``).
+Produced by :mod:`fwland.sim.simulator` (the only JSBSim importer), consumed by
+:mod:`fwland.sensing.cycles` (sensors -> detector-cycle inputs) and :mod:`fwland.metrics.per_run`
+(truth). All SI, unit in every name (SPEC 1). Frames: NED velocities (down positive), FRD body
+axes; specific force includes gravity (level at rest: ``f_z_m_s2 == -9.81``).
 
 Truth columns follow SPEC 7: ``on_ground`` (any contact carries load), ``held`` (in the
 thrower's hand), ``airborne`` (not on_ground and not held). Event times are floats in seconds
@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fwland._arrays import freeze_fields
+from fwland.core.arrays import freeze_fields
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]

@@ -19,7 +19,7 @@ Usage (the sweep)::
         todo = [t for t in tasks if t.key not in store.completed_keys]
         for task, outcome in executor.imap_unordered(run_one, todo):
             store.append(task.key, record_of(outcome))
-        write_reports(store.sorted_records())   # atomically, marker last (fwland.atomic)
+        write_reports(store.sorted_records())   # atomically, marker last (fwland.io.atomic)
         store.mark_complete()
 """
 
@@ -37,8 +37,8 @@ from types import TracebackType
 from typing import Any
 
 from fwland import __version__
-from fwland.atomic import atomic_write_text, fsync_dir
-from fwland.errors import FwlandError, InputFileError
+from fwland.core.errors import FwlandError, InputFileError
+from fwland.io.atomic import atomic_write_text, fsync_dir
 
 STORE_DIR = ".fwland-runs"
 MANIFEST_NAME = "manifest.json"

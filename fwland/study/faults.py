@@ -7,7 +7,8 @@ they inherit the environment (a remote dask cluster does not see it).
 
 ``FWLAND_TEST_FAULT`` is a ``;``-separated list of ``KIND@PATTERN`` (``fnmatch`` on the key):
 
-* ``diverge``: raise :class:`fwland.sim.SimulationDiverged`, as a NaN state in JSBSim would.
+* ``diverge``: raise :class:`fwland.sim.simulator.SimulationDiverged`, as a NaN state in JSBSim
+would.
 * ``raise``: raise ``RuntimeError("injected fault")``.
 * ``exit``: the worker process dies (``os._exit(70)``) on every attempt.
 * ``exit_once``: the worker dies on the first attempt only (needs ``FWLAND_TEST_FAULT_DIR``, a
@@ -47,7 +48,7 @@ def maybe_inject(key: str) -> None:
     if kind is None:
         return
     if kind == "diverge":
-        from fwland.sim import SimulationDiverged
+        from fwland.sim.simulator import SimulationDiverged
 
         raise SimulationDiverged(f"injected divergence in run {key} (NaN state)")
     if kind == "raise":

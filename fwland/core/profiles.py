@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 
-from fwland.errors import FwlandError
+from fwland.core.errors import FwlandError
 
 #: (default, min, max) of one parameter in one profile; min/max may be +-inf (no bound).
 Range = tuple[float, float, float]

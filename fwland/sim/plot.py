@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from fwland.trace import Trace
+from fwland.core.trace import Trace
 
 _EVENT_STYLE = {
     "t_throw_s": ("tab:purple", "throw"),
@@ -39,7 +39,8 @@ def plot_flight(
     """Write a five-panel PNG of ``trace`` to ``path`` and return the path.
 
     ``airspeed`` adds estimated airspeeds to the speed panel: label -> (t_s, tas_m_s), drawn
-    as held steps (e.g. the measured and the Kalman-filtered airspeed, :mod:`fwland.inputs`).
+    as held steps (e.g. the measured and the Kalman-filtered airspeed,
+    :mod:`fwland.sensing.cycles`).
     """
     import matplotlib
 

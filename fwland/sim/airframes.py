@@ -1,8 +1,9 @@
 """Airframe registry: the facts the simulator and autopilot need about each JSBSim model.
 
-Pure data (no jsbsim import: only :mod:`fwland.sim` talks to JSBSim). Each :class:`Airframe`
-names its JSBSim model (``aircraft/<model_name>/<model_name>.xml``) and states the numbers from
-SPEC 12 plus the values measured on the models (see ``tests/integration/test_aircraft*.py``).
+Pure data (no jsbsim import: only :mod:`fwland.sim.simulator` talks to JSBSim). Each
+:class:`Airframe` names its JSBSim model (``aircraft/<model_name>/<model_name>.xml``) and states
+the numbers from SPEC 12 plus the values measured on the models (see
+``tests/integration/test_aircraft*.py``).
 
 JSBSim interface shared by all three models (property names C writes/reads):
 
@@ -42,7 +43,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from fwland.errors import FwlandError
+from fwland.core.errors import FwlandError
 
 #: Environment variable that overrides :func:`aircraft_dir`.
 AIRCRAFT_DIR_ENV = "FWLAND_AIRCRAFT_DIR"
@@ -259,7 +260,7 @@ def aircraft_dir() -> Path:
         if not path.is_dir():
             raise FwlandError(f"{AIRCRAFT_DIR_ENV}={env!r} is not a directory; unset it or fix it")
         return path
-    pkg = Path(__file__).resolve().parent
+    pkg = Path(__file__).resolve().parents[1]
     for candidate in (pkg.parent / "aircraft", pkg / "aircraft"):
         if (candidate / "skywalker_x8" / "skywalker_x8.xml").is_file():
             return candidate

@@ -1,12 +1,12 @@
 """Input checks the CLI runs before any work starts (issue 6, DESIGN rule 9).
 
-Each check raises :class:`fwland.errors.FwlandError` with one line saying what is wrong (the
+Each check raises :class:`fwland.core.errors.FwlandError` with one line saying what is wrong (the
 value and the option it came from), and how to fix it (the closest valid names, the range, the
 command that lists valid choices). None of them writes a file: :func:`check_output_dir` probes
 writability with a temporary file it removes, and does not create the directory.
 
 Parameter names, ranges, ``--set``/``--grid`` syntax and ``.params`` parsing belong to
-:mod:`fwland.params`; these helpers add the checks around them (choices, empty grids, counts,
+:mod:`fwland.core.params`; these helpers add the checks around them (choices, empty grids, counts,
 files, directories, scheduler addresses).
 """
 
@@ -19,7 +19,7 @@ import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
-from fwland.errors import FwlandError, InputFileError
+from fwland.core.errors import FwlandError, InputFileError
 
 #: grids larger than this are refused (a typo like STEP=0.0001 would take days)
 MAX_GRID_POINTS = 100_000
@@ -162,7 +162,7 @@ def check_scheduler_address(address: str, *, option: str = "--scheduler") -> str
 
 
 def check_seed(seed: int, *, option: str = "--seed") -> int:
-    """A seed fwland.seeding accepts (0 <= seed < 2**63)."""
+    """A seed fwland.core.seeding accepts (0 <= seed < 2**63)."""
     if not 0 <= seed < 2**63:
         raise FwlandError(f"{option} {seed}: must be between 0 and 2**63 - 1")
     return seed

@@ -4,7 +4,7 @@ Input: a header row naming the columns (any order; unknown columns are ignored),
 detector cycle, comma-separated numbers, ``nan`` allowed where SPEC 9.1 says so. Optional
 columns missing from the file get their SPEC 9.1 default. Parsing is numpy's C parser, so an
 hour at 100 Hz (360 000 rows) takes about a second; any problem is reported as an
-:class:`~fwland.errors.InputFileError` naming the file, line and column.
+:class:`~fwland.core.errors.InputFileError` naming the file, line and column.
 
 Output: exactly the SPEC 9.1 output columns, one row per input row, with a fixed number format
 (``t_s`` with 6 decimals, i.e. the detector's microseconds; float32 filter states with 9
@@ -26,10 +26,10 @@ from typing import IO, Any
 import numpy as np
 import numpy.typing as npt
 
-from fwland.atomic import atomic_open
+from fwland.core.errors import InputFileError
 from fwland.detector.fixedwing import OUTPUT_COLUMNS, DetectorOutput
 from fwland.detector.inputs import COLUMNS, DetectorInputs
-from fwland.errors import InputFileError
+from fwland.io.atomic import atomic_open
 
 #: Columns whose values must be 0 or 1.
 BOOL_COLUMNS = tuple(name for name, (dtype, _r, _d) in COLUMNS.items() if dtype is np.bool_)
@@ -156,7 +156,7 @@ def _write_table(fh: IO[str], columns: Mapping[str, npt.NDArray[Any]], exact: bo
 
 
 def write_atomic(path: str | os.PathLike[str], write: Callable[[IO[str]], None]) -> None:
-    """Write a text file through ``write(fh)`` atomically (:func:`fwland.atomic.atomic_open`)."""
+    """Write a text file through ``write(fh)`` atomically (:func:`fwland.io.atomic.atomic_open`)."""
     target = Path(path)
     try:
         with atomic_open(target, "w", newline="\n") as fh:

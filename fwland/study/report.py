@@ -5,11 +5,11 @@ Per airframe, in the output directory:
 - ``<airframe>.csv``: one row per airspeed path x scenario (the airframe's scenarios, then
   ``all``) x parameter point (the grid in grid order, first axis slowest, then the PX4 default
   if it is not on the grid): run counts, rates with 95 % Wilson intervals, delay median / p95 /
-  max (columns of :func:`fwland.metrics.aggregate_columns`).
+  max (columns of :func:`fwland.metrics.per_run.aggregate_columns`).
 - ``<airframe>_runs.csv``: one row per run x airspeed path x point, with the per-run metrics
   and the Monte Carlo draw values (``draw_<name>``).
 - ``<airframe>.json``: versions, settings, command line, time, recommendation and rule. It is
-  the completion marker: written last (see :mod:`fwland.atomic`).
+  the completion marker: written last (see :mod:`fwland.io.atomic`).
 - ``<airframe>_<path>_<metric>.png``: heat maps over the two swept parameters.
 - ``<airframe>_recommended.params``: the recommended values, loadable in QGroundControl.
 
@@ -31,8 +31,8 @@ from typing import IO, Any
 
 import numpy as np
 
-from fwland.atomic import atomic_open, atomic_path, atomic_write_text
-from fwland.metrics import (
+from fwland.io.atomic import atomic_open, atomic_path, atomic_write_text
+from fwland.metrics.per_run import (
     BOOL_METRICS,
     COUNT_METRICS,
     POINT_METRICS,
@@ -184,11 +184,11 @@ def _json_safe(obj: Any) -> Any:
 def write_recommended_params(
     path: Path, values: Mapping[str, float], base_file: str | None, profile: str
 ) -> None:
-    """``values`` (PX4 names of the profile) as a QGC .params file, via fwland.params.
+    """``values`` (PX4 names of the profile) as a QGC .params file, via fwland.core.params.
 
     With ``base_file`` (the user's ``--params``) every line of it is kept, values replaced.
     """
-    from fwland.params import read_params_file, write_params_file
+    from fwland.core.params import read_params_file, write_params_file
 
     base = read_params_file(base_file, profile) if base_file else None
     with atomic_path(path) as tmp:
@@ -304,7 +304,7 @@ def _rate(x: Any) -> str:
 
 def draw_keys_for(plan: Any, airframe: str) -> tuple[str, ...]:
     """Draw-value names of the airframe's scenarios (first-appearance order)."""
-    from fwland.scenarios import draw_scenario
+    from fwland.sim.scenarios import draw_scenario
 
     keys: dict[str, None] = {}
     for sc in plan.scenarios[airframe]:
@@ -317,7 +317,7 @@ def write_reports(
 ) -> tuple[list[Path], list[dict[str, Any]], dict[str, int]]:
     """Write every airframe's reports from ``records`` sorted by (airframe, scenario, draw).
 
-    ``plan`` is a :class:`fwland.sweep.SweepPlan`. Returns (files, summaries, failure counts).
+    ``plan`` is a :class:`fwland.study.sweep.SweepPlan`. Returns (files, summaries, failure counts).
     """
     files: list[Path] = []
     summaries: list[dict[str, Any]] = []
@@ -335,7 +335,7 @@ def _write_runs(
     plan: Any, airframe: str, records: Iterable[tuple[str, Mapping[str, Any]]], path: Path
 ) -> tuple[dict[tuple[str, str], Aggregator], dict[str, int]]:
     """Stream ``<airframe>_runs.csv``; return the aggregators per (path, scenario)."""
-    from fwland.sweep import record_metrics
+    from fwland.study.sweep import record_metrics
 
     n_points = len(plan.points)
     aggs = {
@@ -580,7 +580,7 @@ def _write_airframe(
 
 def _recommended_values(plan: Any, index: int) -> dict[str, float]:
     """Recommended swept values plus --set values, under the profile's own PX4 names."""
-    from fwland.params import canonical_name, parse_assignments
+    from fwland.core.params import canonical_name, parse_assignments
 
     c = plan.config
     vals = {

@@ -1,6 +1,6 @@
 """Simulated sensors between the true flight (a Trace) and the estimators (SPEC 5.2, 5.3, 6).
 
-Pure and seeded: every random number comes from :func:`fwland.seeding.rng` keyed by
+Pure and seeded: every random number comes from :func:`fwland.core.seeding.rng` keyed by
 ``(seed, airframe, scenario, draw_index, stream)`` with one stream per noise source
 (:data:`STREAMS`), so changing one noise (say the IMU's) never changes another (the pitot's).
 Noise is drawn as standard normals and then scaled, so a noise level of zero consumes the
@@ -43,9 +43,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fwland import seeding
-from fwland.errors import FwlandError
-from fwland.trace import Trace
+from fwland.core import seeding
+from fwland.core.errors import FwlandError
+from fwland.core.trace import Trace
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]

@@ -1,6 +1,6 @@
 """Replay a PX4 log through fwland's land detector and compare with what PX4 logged (SPEC 10).
 
-Orchestration only: :mod:`fwland.ulog` reads and resamples the log, :mod:`fwland.detector`
+Orchestration only: :mod:`fwland.logs.ulog` reads and resamples the log, :mod:`fwland.detector`
 computes. Steps: pick the profile from the log (:func:`choose_profile`), take the log's own
 LNDFW_* / COM_DISARM_* values unless overridden (:func:`log_params`), step the detector at the
 profile's rate, match reconstructed transitions with the logged ones within a stated tolerance
@@ -23,11 +23,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fwland import ulog
-from fwland.detector import fixedwing
-from fwland.detector.inputs import DetectorInputs
-from fwland.errors import FwlandError, ParamError
-from fwland.params import (
+from fwland.core.errors import FwlandError, ParamError
+from fwland.core.params import (
     ParamSet,
     canonical_name,
     make_params,
@@ -35,7 +32,10 @@ from fwland.params import (
     parse_grid,
     write_params_file,
 )
-from fwland.profiles import DEFAULT_PROFILE, Profile, get_profile
+from fwland.core.profiles import DEFAULT_PROFILE, Profile, get_profile
+from fwland.detector import fixedwing
+from fwland.detector.inputs import DetectorInputs
+from fwland.logs import ulog
 
 #: Default match tolerance (s): local position is logged at 10 Hz (0.1 s input lag at most),
 #: plus cycle phase (0.01 s) and margin for a filter crossing shifted by the held input.
@@ -502,7 +502,7 @@ def write_outputs(res: ReplayResult, out_dir: str | Path, *, plot: bool = True) 
     replay.csv, replay.json, grid.csv (with a grid) and replay.png (``plot``) into ``out_dir``,
     each atomically. Returns the paths written. ``fwland detect detector_inputs.csv --profile P
     --params replay.params`` reproduces the replay's landed output."""
-    from fwland import atomic, cyclecsv
+    from fwland.io import atomic, cyclecsv
 
     out = Path(out_dir)
     try:

@@ -44,7 +44,7 @@ from typing import Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from fwland.trace import Trace
+from fwland.core.trace import Trace
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
