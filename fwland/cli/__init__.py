@@ -3,7 +3,9 @@
 Each subcommand lives in its own module ``fwland/cli/<name>.py`` exposing ``command`` (a
 click command). Modules are imported lazily so ``fwland --help`` stays fast and an optional
 extra missing for one command does not break the others. Library errors
-(:class:`fwland.core.errors.FwlandError`) become one line on stderr and exit code 2.
+(:class:`fwland.core.errors.FwlandError`) become one line on stderr and exit code 2. It may
+import fwland.core, fwland.detector, fwland.sensing, fwland.metrics, fwland.io, fwland.sim,
+fwland.logs and fwland.study (it is the top; subcommands import the library lazily).
 """
 
 from __future__ import annotations

@@ -6,10 +6,12 @@ import click
 import numpy as np
 
 from fwland.core.errors import FwlandError
-from fwland.core.params import make_params, merge_values, parse_assignments, read_params_file
+from fwland.core.grid import parse_assignments
+from fwland.core.params import make_params, merge_values
 from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, get_profile
 from fwland.detector.fixedwing import DetectorOutput, rate_note, run_fast
 from fwland.io.cyclecsv import read_inputs_csv, write_output_csv
+from fwland.io.paramsfile import read_params_file
 
 PROFILE_NAMES = ", ".join(PROFILES)
 

@@ -4,15 +4,10 @@ from __future__ import annotations
 
 import click
 
-from fwland.core.params import (
-    format_table,
-    make_params,
-    merge_values,
-    parse_assignments,
-    read_params_file,
-    write_params_file,
-)
+from fwland.core.grid import parse_assignments
+from fwland.core.params import format_table, make_params, merge_values
 from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, get_profile, profiles_table
+from fwland.io.paramsfile import read_params_file, write_params_file
 
 PROFILE_NAMES = ", ".join(PROFILES)
 

@@ -1,59 +1,40 @@
 """PX4 parameters of the land detector, auto-disarm and launch detection (SPEC 2.4, 9.2).
 
-One registry drives everything: :func:`param_specs` combines the per-name metadata below (unit,
-MAVLink type, description) with each profile's (default, min, max) from
-:mod:`fwland.core.profiles`. :class:`ParamSet` is a frozen, validated set of values for one profile.
+One registry drives everything: :func:`param_specs` builds each profile's :class:`ParamSpec`
+from the one parameter table, :data:`fwland.core.profiles.PARAMETERS` (unit, MAVLink type,
+description, and the profile's default and range). :class:`ParamSet` is a frozen, validated set
+of values for one profile.
 
 Names are PX4's. ``LNDFW_VELI_MAX`` and ``LNDFW_XYACC_MAX`` name the same acceleration threshold
 (SPEC 2.4) and both are accepted in every profile; the profile's own PX4 name is the canonical
 key. Reports keep the user's spelling: use :func:`display_name`.
 
 Values are kept as given (float64); the detector rounds them to float32 like PX4's
-``param_get``. The ``.params`` helpers at the bottom are thin text <-> value conversions; the
-two file functions only add reading/atomic writing around them.
+``param_get``. ``--set``/``--grid`` text and grid expansion are in :mod:`fwland.core.grid`,
+QGroundControl ``.params`` files in :mod:`fwland.io.paramsfile`.
 """
 
 from __future__ import annotations
 
 import difflib
 import math
-import os
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from types import MappingProxyType
 
-from fwland.core.errors import InputFileError, ParamError
-from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, Profile, get_profile
-from fwland.io.atomic import atomic_open
-
-#: MAVLink MAV_PARAM_TYPE values used by PX4 (SPEC 9.2).
-MAV_PARAM_TYPE_INT32 = 6
-MAV_PARAM_TYPE_REAL32 = 9
+from fwland.core.errors import ParamError
+from fwland.core.profiles import (
+    DEFAULT_PROFILE,
+    MAV_PARAM_TYPE_INT32,
+    MAV_PARAM_TYPE_REAL32,
+    PARAMETER_ROWS,
+    PROFILES,
+    Profile,
+    get_profile,
+)
 
 #: The two PX4 names of the horizontal-acceleration threshold (SPEC 2.4).
 ACCEL_NAMES = ("LNDFW_XYACC_MAX", "LNDFW_VELI_MAX")
-
-#: name -> (unit, MAV_PARAM_TYPE, description). Units are PX4's (deg/s for LNDFW_ROT_MAX).
-_META: dict[str, tuple[str, int, str]] = {
-    "LNDFW_AIRSPD_MAX": ("m/s", 9, "landed only while filtered airspeed F_as is below this"),
-    "LNDFW_XYACC_MAX": ("m/s^2", 9, "landed only while filtered horizontal accel F_acc is below"),
-    "LNDFW_VELI_MAX": (
-        "m/s",
-        9,
-        "threshold on filtered horizontal specific force F_acc (m/s^2, despite the name)",
-    ),
-    "LNDFW_VEL_XY_MAX": ("m/s", 9, "landed only while filtered ground speed F_xy is below this"),
-    "LNDFW_VEL_Z_MAX": ("m/s", 9, "landed only while filtered |vz| F_z is below this"),
-    "LNDFW_TRIG_TIME": ("s", 9, "conditions must hold this long before landed is declared"),
-    "LNDFW_ROT_MAX": ("deg/s", 9, "body-rate limit, checked only when both speeds are invalid"),
-    "COM_DISARM_LAND": ("s", 9, "auto-disarm after landed this long (after a takeoff); <=0 off"),
-    "COM_DISARM_PRFLT": ("s", 9, "auto-disarm if no takeoff this long after arming; <=0 off"),
-    "FW_LAUN_DETCN_ON": ("bool", 6, "launch detection (hand/catapult) on; holds landed meanwhile"),
-    "FW_LAUN_AC_THLD": ("m/s^2", 9, "launch when acceleration stays above this"),
-    "FW_LAUN_AC_T": ("s", 9, "... for longer than this"),
-    "FW_LAUN_MOT_DEL": ("s", 9, "motor stays idle this long after the launch is detected"),
-}
 
 
 @dataclass(frozen=True)
@@ -114,7 +95,8 @@ def _fmt(v: float) -> str:
 def _build_specs(profile: Profile) -> Mapping[str, ParamSpec]:
     specs: dict[str, ParamSpec] = {}
     for name, (default, lo, hi) in profile.params.items():
-        unit, mav_type, doc = _META[name]
+        row = PARAMETER_ROWS[name]
+        unit, mav_type, doc = row.unit, row.mav_type, row.description
         aliases = tuple(a for a in ACCEL_NAMES if a != name) if name in ACCEL_NAMES else ()
         specs[name] = ParamSpec(name, unit, default, lo, hi, doc, profile.name, mav_type, aliases)
     return MappingProxyType(specs)
@@ -266,274 +248,6 @@ def merge_values(profile: str, *layers: Mapping[str, float]) -> dict[str, float]
         for name, value in layer.items():
             out[canonical_name(name, profile)] = float(value)
     return out
-
-
-def _split_assignment(item: str, what: str, example: str) -> tuple[str, str]:
-    name, sep, value = item.partition("=")
-    if not sep or not name.strip() or not value.strip():
-        raise ParamError(f"{what} {item!r} is not NAME=VALUE (example: {example})")
-    return name.strip(), value.strip()
-
-
-def _parse_float(text: str, name: str, spec: ParamSpec) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise ParamError(
-            f"{name}: {text!r} is not a number (unit {spec.unit}, range {spec.range_text()})"
-        ) from None
-
-
-def parse_assignments(items: Sequence[str], profile: str = DEFAULT_PROFILE) -> dict[str, float]:
-    """``["NAME=VALUE", ...]`` (``--set``) -> {user name: value}, each value validated.
-
-    Keys keep the user's spelling (upper-cased) so reports can name them that way.
-    """
-    out: dict[str, float] = {}
-    canon_seen: dict[str, str] = {}
-    for item in items:
-        name, text = _split_assignment(item, "--set", "LNDFW_AIRSPD_MAX=8")
-        canon = canonical_name(name, profile)
-        shown = name.upper()
-        if canon in canon_seen:
-            raise ParamError(f"{shown} is set twice (also as {canon_seen[canon]}); give it once")
-        spec = param_specs(profile)[canon]
-        out[shown] = spec.check(_parse_float(text, shown, spec), shown)
-        canon_seen[canon] = shown
-    return out
-
-
-#: Grid axes longer than this are almost certainly a typo in STEP.
-MAX_GRID_VALUES = 10_000
-
-
-def _grid_values(name: str, text: str, spec: ParamSpec) -> tuple[float, ...]:
-    if ":" in text:
-        parts = text.split(":")
-        if len(parts) != 3 or not all(p.strip() for p in parts):
-            raise ParamError(
-                f"--grid {name}={text}: use START:STOP:STEP (example: {name}=4:10:0.5)"
-            )
-        start, stop, step = (_parse_float(p, name, spec) for p in parts)
-        if not step > 0 or stop < start:
-            raise ParamError(
-                f"--grid {name}={text}: need STEP > 0 and STOP >= START (example: {name}=4:10:0.5)"
-            )
-        span = (stop - start) / step
-        if not math.isfinite(span):  # inf or nan bounds (found by tests/property/test_fuzz_params)
-            raise ParamError(f"--grid {name}={text}: START, STOP and STEP must be finite numbers")
-        count = math.floor(span + 1e-9) + 1  # STOP inclusive within 1e-9 STEP
-        if count > MAX_GRID_VALUES:
-            raise ParamError(
-                f"--grid {name}={text} gives {count} values; at most {MAX_GRID_VALUES}"
-            )
-        values = tuple(round(start + i * step, 12) for i in range(count))
-    else:
-        parts = text.split(",")
-        if not all(p.strip() for p in parts):
-            raise ParamError(f"--grid {name}={text}: empty value in list (example: {name}=4,6,8)")
-        values = tuple(_parse_float(p.strip(), name, spec) for p in parts)
-        if len(set(values)) != len(values):
-            raise ParamError(f"--grid {name}={text}: a value is listed twice")
-    return tuple(spec.check(v, name) for v in values)
-
-
-def parse_grid(
-    items: Sequence[str], profile: str = DEFAULT_PROFILE
-) -> dict[str, tuple[float, ...]]:
-    """``["NAME=START:STOP:STEP" | "NAME=V1,V2,..."]`` -> {user name: values}.
-
-    START:STOP:STEP includes STOP when it lies on the step grid within a 1e-9 STEP
-    tolerance (``4:10:0.5`` gives 13 values). Every value is range-checked.
-    """
-    out: dict[str, tuple[float, ...]] = {}
-    canon_seen: dict[str, str] = {}
-    for item in items:
-        name, text = _split_assignment(item, "--grid", "LNDFW_AIRSPD_MAX=4:10:0.5")
-        canon = canonical_name(name, profile)
-        shown = name.upper()
-        if canon in canon_seen:
-            raise ParamError(
-                f"{shown} is gridded twice (also as {canon_seen[canon]}); give it once"
-            )
-        out[shown] = _grid_values(shown, text, param_specs(profile)[canon])
-        canon_seen[canon] = shown
-    return out
-
-
-# --- QGroundControl .params (SPEC 9.2) ---------------------------------------------------
-
-
-@dataclass(frozen=True)
-class ParamsEntry:
-    """One data line of a .params file (``line_no`` counts from 1)."""
-
-    line_no: int
-    vehicle_id: int
-    component_id: int
-    name: str
-    value: float
-    mav_type: int
-
-
-@dataclass(frozen=True)
-class ParamsFile:
-    """A parsed .params file: every line kept, values for the names the profile knows.
-
-    ``values`` maps the file's own names (known ones) to floats, ready for
-    :func:`make_params`; ``unknown`` lists the other names (reported, not fatal).
-    """
-
-    source: str
-    profile: str
-    lines: tuple[str, ...]
-    entries: tuple[ParamsEntry, ...]
-    values: Mapping[str, float]
-    unknown: tuple[str, ...]
-
-    @property
-    def vehicle_id(self) -> int | None:
-        """Vehicle-Id of the first data line (None for a file without data lines)."""
-        return self.entries[0].vehicle_id if self.entries else None
-
-    @property
-    def component_id(self) -> int | None:
-        """Component-Id of the first data line."""
-        return self.entries[0].component_id if self.entries else None
-
-
-def _parse_line(line: str, line_no: int, source: str) -> ParamsEntry:
-    fields = line.rstrip("\r\n").split("\t")
-    where = f"{source} line {line_no}"
-    if len(fields) != 5:
-        raise ParamError(
-            f"{where}: expected 5 TAB-separated fields (Vehicle-Id Component-Id Name Value "
-            f"Type), got {len(fields)}: {line.strip()[:60]!r}"
-        )
-    try:
-        vid, cid, mtype = int(fields[0]), int(fields[1]), int(fields[4])
-        value = float(fields[3])
-    except ValueError:
-        raise ParamError(f"{where}: unparsable number in {line.strip()[:60]!r}") from None
-    return ParamsEntry(line_no, vid, cid, fields[2].strip(), value, mtype)
-
-
-def parse_params_text(
-    text: str, profile: str = DEFAULT_PROFILE, source: str = "<params>"
-) -> ParamsFile:
-    """Parse .params text; malformed lines and out-of-range known values -> ParamError."""
-    lines = tuple(text.splitlines())
-    entries: list[ParamsEntry] = []
-    values: dict[str, float] = {}
-    unknown: list[str] = []
-    seen: dict[str, int] = {}  # canonical name -> line number
-    for i, line in enumerate(lines, start=1):
-        if not line.strip() or line.lstrip().startswith("#"):
-            continue
-        entry = _parse_line(line, i, source)
-        entries.append(entry)
-        try:
-            canon = canonical_name(entry.name, profile)
-        except ParamError:
-            unknown.append(entry.name)
-            continue
-        if canon in seen:
-            raise ParamError(
-                f"{source} line {i}: {entry.name} sets {canon} again (already on line "
-                f"{seen[canon]}); keep one of the two lines"
-            )
-        seen[canon] = i
-        try:
-            values[entry.name.upper()] = param_specs(profile)[canon].check(entry.value, entry.name)
-        except ParamError as exc:
-            raise ParamError(f"{source} line {i}: {exc}") from None
-    return ParamsFile(source, profile, lines, tuple(entries), values, tuple(unknown))
-
-
-def read_params_file(path: str | os.PathLike[str], profile: str = DEFAULT_PROFILE) -> ParamsFile:
-    """Read a QGroundControl .params file (SPEC 9.2). Unknown names are listed, not fatal."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"cannot read parameter file {os.fspath(path)}: {exc}") from None
-    return parse_params_text(text, profile, os.fspath(path))
-
-
-def format_value(value: float, mav_type: int) -> str:
-    """A value as written in a .params file: whole numbers for INT32, shortest float else."""
-    if mav_type == MAV_PARAM_TYPE_INT32:
-        return str(int(value))
-    text = repr(float(value))
-    return text[:-2] if text.endswith(".0") else text
-
-
-def format_params_text(
-    values: Mapping[str, float],
-    base: ParamsFile | None = None,
-    vehicle_id: int = 1,
-    component_id: int = 1,
-    profile: str = DEFAULT_PROFILE,
-) -> str:
-    """.params text: ``base`` lines kept (values of ``values`` replaced), new names appended."""
-    specs = param_specs(profile)
-    pending = {canonical_name(n, profile): (n.upper(), float(v)) for n, v in values.items()}
-    out: list[str] = []
-    if base is None:
-        out.append(f"# fwland parameters, profile {profile}")
-        out.append("# Vehicle-Id\tComponent-Id\tName\tValue\tType")
-        base_lines: tuple[str, ...] = ()
-    else:
-        base_lines = base.lines
-    by_line = {e.line_no: e for e in base.entries} if base else {}
-    for i, line in enumerate(base_lines, start=1):
-        entry = by_line.get(i)
-        canon = _maybe_canonical(entry.name, profile) if entry else None
-        if entry is None or canon not in pending:
-            out.append(line)
-            continue
-        _, value = pending.pop(canon)
-        fields = line.split("\t")
-        fields[3] = format_value(value, entry.mav_type)
-        out.append("\t".join(fields))
-    for canon, (shown, value) in pending.items():
-        spec = specs[canon]
-        name = shown if shown in (canon, *spec.aliases) else canon
-        out.append(
-            f"{vehicle_id}\t{component_id}\t{name}\t{format_value(value, spec.mav_type)}\t"
-            f"{spec.mav_type}"
-        )
-    return "\n".join(out) + "\n"
-
-
-def _maybe_canonical(name: str, profile: str) -> str | None:
-    try:
-        return canonical_name(name, profile)
-    except ParamError:
-        return None
-
-
-def write_params_file(
-    path: str | os.PathLike[str],
-    values: Mapping[str, float],
-    base: ParamsFile | None = None,
-    vehicle_id: int = 1,
-    component_id: int = 1,
-    profile: str = DEFAULT_PROFILE,
-) -> None:
-    """Write a .params file QGC can load, atomically (temp file + rename).
-
-    ``values`` (names as the user gave them; validated) replace the matching lines of
-    ``base``; every other line of ``base`` is kept byte for byte; names not in ``base`` are
-    appended with ``vehicle_id``/``component_id``.
-    """
-    make_params(profile, values)  # validate before touching the disk
-    text = format_params_text(values, base, vehicle_id, component_id, profile)
-    target = Path(path)
-    try:
-        with atomic_open(target, "w", newline="\n") as fh:
-            fh.write(text)
-    except OSError as exc:
-        raise InputFileError(f"cannot write parameter file {target}: {exc}") from None
 
 
 def format_table(params: ParamSet) -> str:

@@ -1,13 +1,18 @@
-"""PX4 fixed-wing land-detector profiles as data (SPEC 2.1-2.3).
+"""PX4's parameters and land-detector profiles as data, each fact declared once (SPEC 2.1-2.4).
 
-A profile pins one PX4 release: its detector cycle rate, local-position timeout, which rules of
-the detector exist (switches), which parameters exist and their defaults and ranges. The
-detector code reads these switches; it is never copied per release. Adding a release means
-adding one :class:`Profile` entry to :data:`PROFILES` (and, if it introduces a genuinely new
-rule, one switch).
+:data:`PARAMETERS` is the one parameter table: per PX4 parameter its unit, MAVLink type and
+description, and per profile its (default, min, max), or no entry where the release lacks it.
+:class:`~fwland.core.params.ParamSpec` (validation, ``--set``/``--grid`` parsing, ``.params``
+files, report column names, the ``fwland params`` table) is built from it.
+
+A :class:`Profile` pins one PX4 release: its detector cycle rate, local-position timeout and which
+rules of the detector exist (switches); its ``params`` are its column of the table. The detector
+code reads these switches; it is never copied per release. Adding a release means adding one
+column to :data:`PARAMETERS` and one :class:`Profile` entry to :data:`PROFILES` (and, if it
+introduces a genuinely new rule, one switch).
 
 Sources: SPEC 2.1-2.4 for ``px4-1.18`` and ``px4-1.8``; ``px4-1.11`` follows issue 7 and the
-parameter values recorded in ``data/ulog/fw_f16_v1.11.3_takeoff.ulg`` (LNDFW_AIRSPD_MAX 8,
+parameter values recorded in ``tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg`` (LNDFW_AIRSPD_MAX 8,
 LNDFW_VEL_XY_MAX 5, LNDFW_VEL_Z_MAX 3, LNDFW_XYACC_MAX 8, COM_DISARM_LAND 2). The v1.11 ranges
 are taken from the v1.11 parameter metadata as best known (they only matter for validation).
 """
@@ -25,6 +30,86 @@ from fwland.core.errors import FwlandError
 Range = tuple[float, float, float]
 
 INF = math.inf
+
+#: MAVLink MAV_PARAM_TYPE values used by PX4 (SPEC 9.2).
+MAV_PARAM_TYPE_INT32 = 6
+MAV_PARAM_TYPE_REAL32 = 9
+_INT, _REAL = MAV_PARAM_TYPE_INT32, MAV_PARAM_TYPE_REAL32
+
+#: The profile columns of :data:`PARAMETERS`, in order.
+TABLE_PROFILES: tuple[str, ...] = ("px4-1.18", "px4-1.8", "px4-1.11")
+
+
+@dataclass(frozen=True)
+class ParamRow:
+    """One row of the parameter table: a PX4 parameter and its (default, min, max) per profile.
+
+    ``ranges`` has one entry per :data:`TABLE_PROFILES` column, ``None`` where that release has
+    no such parameter. Units are PX4's (deg/s for LNDFW_ROT_MAX).
+    """
+
+    name: str
+    unit: str
+    mav_type: int
+    ranges: tuple[Range | None, ...]
+    description: str
+
+    def __post_init__(self) -> None:
+        if len(self.ranges) != len(TABLE_PROFILES):
+            raise ValueError(f"{self.name}: one range per profile column {TABLE_PROFILES}")
+
+    def range_in(self, profile: str) -> Range | None:
+        """(default, min, max) in ``profile`` (a :data:`TABLE_PROFILES` name), or None."""
+        return self.ranges[TABLE_PROFILES.index(profile)]
+
+
+_: None = None  # a release without the parameter
+# fmt: off
+#: Every PX4 parameter fwland models, in display order (SPEC 2.4; px4-1.11 from the v1.11 log).
+PARAMETERS: tuple[ParamRow, ...] = (
+    #        name                unit     type   (default, min, max) in px4-1.18, px4-1.8, px4-1.11
+    ParamRow("LNDFW_AIRSPD_MAX", "m/s",   _REAL, ((6.0, 2.0, 30.0),   (8.0, 4.0, 20.0),   (8.0, 4.0, 20.0)),   # noqa: E501
+             "landed only while filtered airspeed F_as is below this"),
+    ParamRow("LNDFW_XYACC_MAX",  "m/s^2", _REAL, ((8.0, 2.0, 30.0),   _,                  (8.0, 2.0, 15.0)),   # noqa: E501
+             "landed only while filtered horizontal accel F_acc is below"),
+    ParamRow("LNDFW_VELI_MAX",   "m/s",   _REAL, (_,                  (8.0, 2.0, 10.0),   _),
+             "threshold on filtered horizontal specific force F_acc (m/s^2, despite the name)"),
+    ParamRow("LNDFW_VEL_XY_MAX", "m/s",   _REAL, ((5.0, 0.5, 20.0),   (5.0, 0.5, 10.0),   (5.0, 0.5, 10.0)),   # noqa: E501
+             "landed only while filtered ground speed F_xy is below this"),
+    ParamRow("LNDFW_VEL_Z_MAX",  "m/s",   _REAL, ((1.0, 0.1, 20.0),   (10.0, 5.0, 20.0),  (3.0, 0.1, 20.0)),   # noqa: E501
+             "landed only while filtered |vz| F_z is below this"),
+    ParamRow("LNDFW_TRIG_TIME",  "s",     _REAL, ((2.0, 0.1, INF),    _,                  _),
+             "conditions must hold this long before landed is declared"),
+    ParamRow("LNDFW_ROT_MAX",    "deg/s", _REAL, ((0.5, -INF, INF),   _,                  _),
+             "body-rate limit, checked only when both speeds are invalid"),
+    ParamRow("COM_DISARM_LAND",  "s",     _REAL, ((2.0, -1.0, 20.0),  (-1.0, -1.0, 20.0), (2.0, -1.0, 20.0)),  # noqa: E501
+             "auto-disarm after landed this long (after a takeoff); <=0 off"),
+    ParamRow("COM_DISARM_PRFLT", "s",     _REAL, ((-1.0, -1.0, 20.0), (-1.0, -1.0, 20.0), (-1.0, -1.0, 20.0)), # noqa: E501
+             "auto-disarm if no takeoff this long after arming; <=0 off"),
+    ParamRow("FW_LAUN_DETCN_ON", "bool",  _INT,  ((0.0, 0.0, 1.0),    _,                  _),
+             "launch detection (hand/catapult) on; holds landed meanwhile"),
+    ParamRow("FW_LAUN_AC_THLD",  "m/s^2", _REAL, ((30.0, 0.0, INF),   _,                  _),
+             "launch when acceleration stays above this"),
+    ParamRow("FW_LAUN_AC_T",     "s",     _REAL, ((0.05, 0.0, 5.0),   _,                  _),
+             "... for longer than this"),
+    ParamRow("FW_LAUN_MOT_DEL",  "s",     _REAL, ((0.0, 0.0, 10.0),   _,                  _),
+             "motor stays idle this long after the launch is detected"),
+)
+# fmt: on
+del _
+
+#: Name -> row of :data:`PARAMETERS`.
+PARAMETER_ROWS: Mapping[str, ParamRow] = MappingProxyType({r.name: r for r in PARAMETERS})
+
+
+def table_column(profile: str) -> dict[str, Range]:
+    """Name -> (default, min, max) of every parameter ``profile`` has, in table order."""
+    out: dict[str, Range] = {}
+    for row in PARAMETERS:
+        rng = row.range_in(profile)
+        if rng is not None:
+            out[row.name] = rng
+    return out
 
 
 @dataclass(frozen=True)
@@ -48,7 +133,8 @@ class Profile:
             (``None`` when it is a parameter).
         accel_param: the PX4 name of the acceleration threshold in this release
             (``LNDFW_XYACC_MAX`` or ``LNDFW_VELI_MAX``); the other name is accepted as alias.
-        params: PX4 parameter name -> (default, min, max) for every parameter of the release.
+        params: PX4 parameter name -> (default, min, max) for every parameter of the release
+            (the profile's column of :data:`PARAMETERS`).
         notes: one line for ``fwland params``.
     """
 
@@ -99,20 +185,7 @@ PX4_1_18 = Profile(
     launch_clamp=True,
     fixed_trig_time_s=None,
     accel_param="LNDFW_XYACC_MAX",
-    params={  # SPEC 2.4, px4-1.18 column
-        "LNDFW_AIRSPD_MAX": (6.0, 2.0, 30.0),
-        "LNDFW_XYACC_MAX": (8.0, 2.0, 30.0),
-        "LNDFW_VEL_XY_MAX": (5.0, 0.5, 20.0),
-        "LNDFW_VEL_Z_MAX": (1.0, 0.1, 20.0),
-        "LNDFW_TRIG_TIME": (2.0, 0.1, INF),
-        "LNDFW_ROT_MAX": (0.5, -INF, INF),
-        "COM_DISARM_LAND": (2.0, -1.0, 20.0),
-        "COM_DISARM_PRFLT": (-1.0, -1.0, 20.0),
-        "FW_LAUN_DETCN_ON": (0.0, 0.0, 1.0),
-        "FW_LAUN_AC_THLD": (30.0, 0.0, INF),
-        "FW_LAUN_AC_T": (0.05, 0.0, 5.0),
-        "FW_LAUN_MOT_DEL": (0.0, 0.0, 10.0),
-    },
+    params=table_column("px4-1.18"),
     notes="current firmware: airspeed validity, 0.7 factor, rotation check, launch clamp",
 )
 
@@ -128,14 +201,7 @@ PX4_1_8 = Profile(
     launch_clamp=False,
     fixed_trig_time_s=2.0,  # SPEC 2.3: no LNDFW_TRIG_TIME
     accel_param="LNDFW_VELI_MAX",
-    params={  # SPEC 2.4, px4-1.8 column
-        "LNDFW_AIRSPD_MAX": (8.0, 4.0, 20.0),
-        "LNDFW_VELI_MAX": (8.0, 2.0, 10.0),
-        "LNDFW_VEL_XY_MAX": (5.0, 0.5, 10.0),
-        "LNDFW_VEL_Z_MAX": (10.0, 5.0, 20.0),
-        "COM_DISARM_LAND": (-1.0, -1.0, 20.0),
-        "COM_DISARM_PRFLT": (-1.0, -1.0, 20.0),
-    },
+    params=table_column("px4-1.8"),
     notes="LNDFW_VELI_MAX era: no validity handling, no rotation check, no clamp, 2 s trigger",
 )
 
@@ -151,14 +217,7 @@ PX4_1_11 = Profile(
     launch_clamp=False,
     fixed_trig_time_s=2.0,  # no LNDFW_TRIG_TIME before v1.14 (SPEC 10)
     accel_param="LNDFW_XYACC_MAX",
-    params={  # defaults as recorded in the bundled v1.11.3 log
-        "LNDFW_AIRSPD_MAX": (8.0, 4.0, 20.0),
-        "LNDFW_XYACC_MAX": (8.0, 2.0, 15.0),
-        "LNDFW_VEL_XY_MAX": (5.0, 0.5, 10.0),
-        "LNDFW_VEL_Z_MAX": (3.0, 0.1, 20.0),
-        "COM_DISARM_LAND": (2.0, -1.0, 20.0),
-        "COM_DISARM_PRFLT": (-1.0, -1.0, 20.0),
-    },
+    params=table_column("px4-1.11"),
     notes="validated airspeed resets F_as; no 0.7 factor, no rotation check, no clamp, 2 s",
 )
 

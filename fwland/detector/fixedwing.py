@@ -34,9 +34,8 @@ Faithfulness notes and deliberate deviations (tests in tests/unit/test_detector*
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from itertools import product
 from typing import Any
 
 import numpy as np
@@ -323,15 +322,6 @@ def rate_note(inputs: DetectorInputs, profile: Profile) -> str | None:
 
 
 # --- the fast form (implemented in fwland.detector.vectorized) ----------------------------
-
-
-def grid_points(base: ParamSet, grid: Mapping[str, Sequence[float]]) -> tuple[ParamSet, ...]:
-    """The cartesian product of ``grid`` applied to ``base``; the first axis varies slowest."""
-    names = list(grid)
-    return tuple(
-        base.with_values(dict(zip(names, combo, strict=True)))
-        for combo in product(*(tuple(grid[name]) for name in names))
-    )
 
 
 def run_grid(inputs: DetectorInputs, points: Sequence[ParamSet]) -> GridOutput:

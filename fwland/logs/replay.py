@@ -24,17 +24,12 @@ import numpy as np
 import numpy.typing as npt
 
 from fwland.core.errors import FwlandError, ParamError
-from fwland.core.params import (
-    ParamSet,
-    canonical_name,
-    make_params,
-    parse_assignments,
-    parse_grid,
-    write_params_file,
-)
+from fwland.core.grid import grid_points, parse_assignments, parse_grid
+from fwland.core.params import ParamSet, canonical_name, make_params
 from fwland.core.profiles import DEFAULT_PROFILE, Profile, get_profile
 from fwland.detector import fixedwing
 from fwland.detector.inputs import DetectorInputs
+from fwland.io.paramsfile import write_params_file
 from fwland.logs import ulog
 
 #: Default match tolerance (s): local position is logged at 10 Hz (0.1 s input lag at most),
@@ -221,7 +216,7 @@ def replay(
     grid = parse_grid(list(grid_specs), prof.name) if grid_specs else {}
     rows: tuple[dict[str, Any], ...] = ()
     if grid:
-        points = fixedwing.grid_points(params, grid)
+        points = grid_points(params, grid)
         gout = fixedwing.run_grid(inputs, points)
 
         def cause(i: int, point: ParamSet) -> str:  # filters before the first takeoff are shared

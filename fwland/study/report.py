@@ -188,7 +188,7 @@ def write_recommended_params(
 
     With ``base_file`` (the user's ``--params``) every line of it is kept, values replaced.
     """
-    from fwland.core.params import read_params_file, write_params_file
+    from fwland.io.paramsfile import read_params_file, write_params_file
 
     base = read_params_file(base_file, profile) if base_file else None
     with atomic_path(path) as tmp:
@@ -580,7 +580,8 @@ def _write_airframe(
 
 def _recommended_values(plan: Any, index: int) -> dict[str, float]:
     """Recommended swept values plus --set values, under the profile's own PX4 names."""
-    from fwland.core.params import canonical_name, parse_assignments
+    from fwland.core.grid import parse_assignments
+    from fwland.core.params import canonical_name
 
     c = plan.config
     vals = {

@@ -27,8 +27,6 @@ Library use: the local process pool starts workers with ``spawn``, so a script c
 from __future__ import annotations
 
 import functools
-import itertools
-import math
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -209,16 +207,14 @@ class SweepResult:
 
 def default_grid(profile: str) -> dict[str, tuple[float, ...]]:
     """The default study grid: DEFAULT_GRID_SPEC clipped to the profile's PX4 ranges."""
+    from fwland.core.grid import grid_axis
     from fwland.core.params import canonical_name, param_specs
 
     specs = param_specs(profile)
     out: dict[str, tuple[float, ...]] = {}
     for name, lo, hi, step in DEFAULT_GRID_SPEC:
         spec = specs[canonical_name(name, profile)]
-        lo = max(lo, float(spec.min))
-        hi = min(hi, float(spec.max))
-        n = math.floor((hi - lo) / step + 1e-9) + 1
-        out[name] = tuple(round(lo + i * step, 12) for i in range(n))
+        out[name] = grid_axis(max(lo, float(spec.min)), min(hi, float(spec.max)), step)
     return out
 
 
@@ -263,7 +259,9 @@ def _check_basics(c: SweepConfig) -> None:
 
 
 def _base_params(c: SweepConfig) -> Any:
-    from fwland.core.params import make_params, parse_assignments, read_params_file
+    from fwland.core.grid import parse_assignments
+    from fwland.core.params import make_params
+    from fwland.io.paramsfile import read_params_file
 
     values: dict[str, float] = {}
     if c.params_file is not None:
@@ -278,7 +276,8 @@ def _base_params(c: SweepConfig) -> Any:
 
 def plan_sweep(config: SweepConfig) -> SweepPlan:
     """Validate every input and expand the grid; raises :class:`FwlandError` on bad input."""
-    from fwland.core.params import canonical_name, make_params, parse_assignments, parse_grid
+    from fwland.core.grid import grid_points, grid_values, parse_assignments, parse_grid
+    from fwland.core.params import canonical_name, make_params
     from fwland.core.profiles import PROFILES
     from fwland.sensing.sensors import AIRSPEED_SENSORS, SensorConfig
     from fwland.sim.airframes import AIRFRAMES
@@ -316,12 +315,11 @@ def plan_sweep(config: SweepConfig) -> SweepPlan:
     for name in names:
         if canonical_name(name, config.profile) in set_canon:
             raise FwlandError(f"{name} is both in --grid and in --set; give it once")
-    combos = tuple(itertools.product(*axes))
-    points = [base.with_values(dict(zip(names, v, strict=True))) for v in combos]
+    points = list(grid_points(base, grid))
     px4 = make_params(config.profile)
     default_values = tuple(float(px4[n]) for n in names)
     kinds = ["grid"] * len(points)
-    values = [tuple(float(x) for x in v) for v in combos]
+    values = list(grid_values(grid))
     match = [i for i, v in enumerate(values) if np.allclose(v, default_values, atol=1e-9)]
     if match:
         default_index = match[0]

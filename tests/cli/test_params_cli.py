@@ -7,7 +7,7 @@ from pathlib import Path
 from click.testing import CliRunner
 
 from fwland.cli import cli
-from fwland.core.params import read_params_file
+from fwland.io.paramsfile import read_params_file
 
 
 def invoke(*args: str) -> tuple[int, str, str]:

@@ -14,14 +14,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fwland.core.errors import FwlandError
-from fwland.core.params import (
-    param_specs,
-    parse_assignments,
-    parse_grid,
-    parse_params_text,
-    read_params_file,
-)
+from fwland.core.grid import parse_assignments, parse_grid
+from fwland.core.params import param_specs
 from fwland.core.profiles import PROFILES
+from fwland.io.paramsfile import parse_params_text, read_params_file
 
 NAMES = sorted({n for p in PROFILES for s in param_specs(p).values() for n in (s.name, *s.aliases)})
 NUMBERS = st.one_of(

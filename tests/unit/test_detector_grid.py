@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from fwland.core.params import make_params, parse_grid
+from fwland.core.grid import grid_points, parse_grid
+from fwland.core.params import make_params
 from fwland.core.seeding import rng
-from fwland.detector.fixedwing import grid_points, run_grid, run_reference
+from fwland.detector.fixedwing import run_grid, run_reference
 from tests.unit.test_detector import cycles
 
 

@@ -9,17 +9,10 @@ from pathlib import Path
 import pytest
 
 from fwland.core.errors import FwlandError, InputFileError, ParamError
-from fwland.core.params import (
-    canonical_name,
-    display_name,
-    make_params,
-    param_specs,
-    parse_assignments,
-    parse_grid,
-    read_params_file,
-    write_params_file,
-)
+from fwland.core.grid import parse_assignments, parse_grid
+from fwland.core.params import canonical_name, display_name, make_params, param_specs
 from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, get_profile
+from fwland.io.paramsfile import read_params_file, write_params_file
 
 
 def test_spec_2_4_defaults_and_ranges() -> None:
