@@ -19,10 +19,13 @@ from collections.abc import Callable
 
 import numpy as np
 
+from fwland.core.grid import grid_points
 from fwland.core.params import make_params
 from fwland.core.seeding import rng
-from fwland.detector import fixedwing, vectorized
+from fwland.detector.grid import run_grid
+from fwland.detector.grid_landed import filter_pass, prepare
 from fwland.detector.inputs import DetectorInputs
+from fwland.detector.reference import run_reference
 
 RATE_HZ = 100.0
 DURATION_S = 600.0
@@ -78,17 +81,17 @@ def main() -> None:
         "LNDFW_AIRSPD_MAX": np.linspace(2.0, 12.0, 21).tolist(),
         "LNDFW_VELI_MAX": np.linspace(2.0, 12.0, 21).tolist(),
     }
-    points = fixedwing.grid_points(base, grid)
+    points = grid_points(base, grid)
     one = (base,)
     short = DetectorInputs.from_columns({k: v[:6000] for k, v in inputs.columns().items()})
-    prep = vectorized.prepare(inputs, base.profile_data)
+    prep = prepare(inputs, base.profile_data)
     gate = prep.armed_in & prep.fresh & ~prep.clamp
     best = _interleaved_best(
         {
-            "one": lambda: fixedwing.run_grid(inputs, one),
-            "grid": lambda: fixedwing.run_grid(inputs, points),
-            "filters": lambda: vectorized.filter_pass(prep, gate),
-            "reference": lambda: fixedwing.run_reference(short, base),
+            "one": lambda: run_grid(inputs, one),
+            "grid": lambda: run_grid(inputs, points),
+            "filters": lambda: filter_pass(prep, gate),
+            "reference": lambda: run_reference(short, base),
         },
         args.repeat,
     )

@@ -13,6 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fwland.core.arrays import freeze_fields
+from fwland.core.profiles import Profile
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -98,3 +99,21 @@ class DetectorInputs:
     def columns(self) -> dict[str, npt.NDArray[Any]]:
         """All columns in SPEC 9.1 order."""
         return {name: getattr(self, name) for name in COLUMNS}
+
+
+def rate_note(inputs: DetectorInputs, profile: Profile) -> str | None:
+    """A warning when the rows are not at the profile's cycle rate (SPEC 2.5), else None.
+
+    The filters step once per row, so running a 50 Hz profile on 100 Hz rows halves every
+    time constant. Tolerance 20 % of the median interval.
+    """
+    if inputs.n < 3:
+        return None
+    rate_hz = 1.0 / float(np.median(np.diff(inputs.t_s)))
+    if abs(rate_hz / profile.rate_hz - 1.0) <= 0.2:
+        return None
+    return (
+        f"rows are at {rate_hz:.4g} Hz but {profile.name} ran its detector at "
+        f"{profile.rate_hz:g} Hz; the filters step once per row, so their time constants "
+        f"scale by {profile.rate_hz / rate_hz:.3g} (resample the input to fix)"
+    )

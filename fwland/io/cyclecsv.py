@@ -27,8 +27,8 @@ import numpy as np
 import numpy.typing as npt
 
 from fwland.core.errors import InputFileError
-from fwland.detector.fixedwing import OUTPUT_COLUMNS, DetectorOutput
 from fwland.detector.inputs import COLUMNS, DetectorInputs
+from fwland.detector.model import OUTPUT_COLUMNS, DetectorOutput
 from fwland.io.atomic import atomic_open
 
 #: Columns whose values must be 0 or 1.

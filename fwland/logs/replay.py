@@ -27,8 +27,9 @@ from fwland.core.errors import FwlandError, ParamError
 from fwland.core.grid import grid_points, parse_assignments, parse_grid
 from fwland.core.params import ParamSet, canonical_name, make_params
 from fwland.core.profiles import DEFAULT_PROFILE, Profile, get_profile
-from fwland.detector import fixedwing
+from fwland.detector.grid import run_grid
 from fwland.detector.inputs import DetectorInputs
+from fwland.detector.reference import run_reference
 from fwland.io.paramsfile import write_params_file
 from fwland.logs import ulog
 
@@ -84,7 +85,7 @@ class ReplayResult:
     params: ParamSet
     param_origins: tuple[ParamOrigin, ...]
     inputs: DetectorInputs
-    output: Any  # fixedwing.DetectorOutput
+    output: Any  # fwland.detector.model.DetectorOutput
     transitions: tuple[ulog.Transition, ...]
     matches: tuple[Match, ...]
     tolerance_s: float
@@ -208,7 +209,7 @@ def replay(
     inputs = ulog.resample(
         log.topics, prof.rate_hz, physical_airspeed_only=prof.name not in _NO_SOURCE_CHECK
     )
-    out = fixedwing.run_reference(inputs, params)
+    out = run_reference(inputs, params)
     trs = ulog.transitions_from_series(out.t_s, out.landed, "fwland")
     logged = logged_landed_at(log.reference, inputs.t_s)
     matches = compare(log.reference, trs, tolerance_s, t0_s=float(inputs.t_s[0]))
@@ -217,7 +218,7 @@ def replay(
     rows: tuple[dict[str, Any], ...] = ()
     if grid:
         points = grid_points(params, grid)
-        gout = fixedwing.run_grid(inputs, points)
+        gout = run_grid(inputs, points)
 
         def cause(i: int, point: ParamSet) -> str:  # filters before the first takeoff are shared
             return "+".join(k for k, c in exceeded(out, inputs, point, prof).items() if c[i])

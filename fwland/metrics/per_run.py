@@ -1,7 +1,7 @@
 """Detection metrics (SPEC 8): truth + detector grid output -> per-run, per-point numbers.
 
 Pure (numpy only). Everything is vectorised over the ``P`` detector parameter points of one
-:func:`fwland.detector.fixedwing.run_grid` call: one run yields :class:`RunMetrics` with arrays
+:func:`fwland.detector.grid.run_grid` call: one run yields :class:`RunMetrics` with arrays
 of shape ``(P,)``; :class:`Aggregator` collects runs per group and yields the aggregate table
 (SPEC 8: run counts, rates with 95 % Wilson intervals, delay median / p95 / max);
 :func:`recommend` picks the safest point and states the rule.

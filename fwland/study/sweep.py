@@ -9,7 +9,7 @@ Tiers, each reusing what is upstream of it:
    depend on worker count or order.
 2. **Sensor / estimation** per airspeed path (``kalman`` / ``px4``): the trace is reused.
 3. **Detector grid**: the whole grid (plus the PX4 default point when it is not on the grid) is
-   evaluated at once per input table (:func:`fwland.detector.fixedwing.run_grid`), then
+   evaluated at once per input table (:func:`fwland.detector.grid.run_grid`), then
    :func:`fwland.metrics.per_run.run_metrics`. A worker returns only these compact per-point
    metrics.
 
@@ -404,7 +404,7 @@ def evaluate_trace(
 
     ``points``: ParamSets of one profile; returns metrics with arrays ``(len(points),)``.
     """
-    from fwland.detector.fixedwing import run_grid
+    from fwland.detector.grid import run_grid
     from fwland.sensing.cycles import build_detector_inputs
 
     inputs = build_detector_inputs(

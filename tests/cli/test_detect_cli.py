@@ -12,7 +12,8 @@ from click.testing import CliRunner
 
 from fwland.cli import cli
 from fwland.core.params import make_params
-from fwland.detector.fixedwing import OUTPUT_COLUMNS, run_reference
+from fwland.detector.model import OUTPUT_COLUMNS
+from fwland.detector.reference import run_reference
 from fwland.io.cyclecsv import read_inputs_csv, write_inputs_csv
 from tests.unit.test_detector import cycles
 

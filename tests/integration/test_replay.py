@@ -13,7 +13,7 @@ import pytest
 
 from fwland.core.errors import FwlandError
 from fwland.core.params import make_params
-from fwland.detector import fixedwing
+from fwland.detector.reference import run_reference
 from fwland.logs import replay, ulog
 
 REPO = Path(__file__).resolve().parents[2]
@@ -108,7 +108,7 @@ def test_outputs_are_written_and_detector_inputs_round_trip(
     assert "LNDFW_VEL_Z_MAX\t3" in (tmp_path / "replay.params").read_text()
     back = cyclecsv.read_inputs_csv(tmp_path / "detector_inputs.csv")
     np.testing.assert_allclose(back.vx_m_s, base.inputs.vx_m_s, rtol=1e-6, atol=1e-9)
-    again = fixedwing.run_reference(back, base.params)
+    again = run_reference(back, base.params)
     assert np.array_equal(again.landed, base.output.landed)
     header = (tmp_path / "replay.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "t_s" and header[-3:] == ["disarm", "armed_effective", "logged_landed"]
@@ -137,7 +137,7 @@ def test_10hz_topic_held_at_100hz_gives_the_100hz_filter_trajectory() -> None:
     """F_xy must take one 0.97/0.03 step per 100 Hz cycle on the held value, not one per
     logged 10 Hz sample (SPEC 10): after the 1 s step to 5 m/s, F_xy(k) = 5 (1 - 0.97^(k+1))."""
     inp = ulog.resample(synthetic(), 100.0, physical_airspeed_only=False)
-    out = fixedwing.run_reference(inp, make_params("px4-1.11"))
+    out = run_reference(inp, make_params("px4-1.11"))
     i0 = int(np.searchsorted(inp.t_s, 1.0))
     k = np.arange(inp.n - i0)
     expected = 5.0 * (1.0 - 0.97 ** (k + 1))
@@ -157,7 +157,7 @@ def test_stale_local_position_trips_the_timeout_and_lands() -> None:
     inp = ulog.resample(
         ulog.LogTopics(lpos, topics.accel, topics.gyro), 100.0, physical_airspeed_only=False
     )
-    out = fixedwing.run_reference(inp, make_params("px4-1.11", {"COM_DISARM_LAND": -1}))
+    out = run_reference(inp, make_params("px4-1.11", {"COM_DISARM_LAND": -1}))
     trs = ulog.transitions_from_series(out.t_s, out.landed, "x")
     assert [tr.kind for tr in trs] == ["takeoff", "landing"]
     raw_from = inp.t_s[np.flatnonzero(inp.lpos_age_s > 1.0)[0]]
@@ -229,7 +229,7 @@ def test_running_the_filters_at_the_wrong_rate_misses_the_tolerance() -> None:
     late = {}
     for rate_hz in (10.0, 50.0, 100.0):
         inp = ulog.resample(data.topics, rate_hz, physical_airspeed_only=False)
-        out = fixedwing.run_reference(inp, params)
+        out = run_reference(inp, params)
         (tr,) = ulog.transitions_from_series(out.t_s, out.landed, "x")
         late[rate_hz] = tr.t_s - LOGGED_TAKEOFF_S
     assert late[10.0] == pytest.approx(2.25, abs=0.05)

@@ -17,10 +17,11 @@ from hypothesis import strategies as st
 
 from fwland.core.params import ParamSet, make_params
 from fwland.core.profiles import PROFILES
-from fwland.detector import vectorized
-from fwland.detector.fixedwing import run_fast, run_grid, run_reference
+from fwland.detector import grid as fast_grid
+from fwland.detector.grid import run_fast, run_grid
 from fwland.detector.hysteresis import hysteresis_reference, rise_delayed
 from fwland.detector.inputs import DetectorInputs
+from fwland.detector.reference import run_reference
 
 
 @dataclass(frozen=True)
@@ -146,7 +147,10 @@ def point_st(profile: str) -> st.SearchStrategy[ParamSet]:
 
 
 def assert_grid_equals_reference(inputs: DetectorInputs, points: list[ParamSet]) -> None:
+    """The fast form equals the reference point by point, and solved every point itself (a
+    fallback to the reference would make the equality trivially true)."""
     grid = run_grid(inputs, points)
+    assert grid.reference_points == 0, "the fast form fell back to the reference"
     for j, ps in enumerate(points):
         ref = run_reference(inputs, ps)
         for name, mine in (
@@ -193,6 +197,7 @@ def test_raising_a_max_threshold_never_turns_landed_into_flying(
     higher = data.draw(st.floats(low[name], spec_max))
     high = low.with_values({name: higher})
     grid = run_grid(inputs, [low, high])
+    assert grid.reference_points == 0
     assert not np.any(grid.landed[:, 0] & ~grid.landed[:, 1])
     assert not np.any(grid.landed_raw[:, 0] & ~grid.landed_raw[:, 1])
 
@@ -214,12 +219,12 @@ def test_splitting_the_grid_into_chunks_changes_nothing(
     for name in ("landed", "landed_raw", "disarm", "armed"):
         joined = np.concatenate([getattr(p, name) for p in parts], axis=1)
         np.testing.assert_array_equal(getattr(whole, name), joined, err_msg=name)
-    old = vectorized.CHUNK_CELLS
+    old = fast_grid.CHUNK_CELLS
     try:
-        vectorized.CHUNK_CELLS = max(1, inputs.n * 2)  # two points per internal chunk
+        fast_grid.CHUNK_CELLS = max(1, inputs.n * 2)  # two points per internal chunk
         small = run_grid(inputs, points)
     finally:
-        vectorized.CHUNK_CELLS = old
+        fast_grid.CHUNK_CELLS = old
     for name in ("landed", "landed_raw", "disarm", "armed"):
         np.testing.assert_array_equal(getattr(whole, name), getattr(small, name), err_msg=name)
 
@@ -302,3 +307,27 @@ def test_regression_clamp_pass_does_not_keep_a_stale_disarm_latch() -> None:
     values = {"LNDFW_AIRSPD_MAX": 2.0, "LNDFW_VELI_MAX": 2.0, "LNDFW_VEL_XY_MAX": 1.0}
     values |= {"LNDFW_VEL_Z_MAX": 1.0, "COM_DISARM_LAND": 0.05, "LNDFW_TRIG_TIME": 1.0}
     assert_grid_equals_reference(make_trace(knobs), [make_params("px4-1.18", values)])
+
+
+def test_regression_a_clamp_requested_while_flying_is_solved_in_a_few_passes() -> None:
+    """Found by asserting ``reference_points == 0``: a long launch clamp requested while flying
+    (landed False before it) took 17 passes when each pass re-assumed the clamp wherever its
+    own, clamp-shaped landed output was True, and fell back to the reference."""
+    knobs = Knobs(
+        seed=0,
+        n=612,
+        rate_hz=50.0,
+        jitter=False,
+        nan_rate=0.0,
+        invalid_rate=0.0,
+        arm_toggles=0,
+        stale=False,
+        clamps=True,
+        block_len=60.0,
+        flight=False,
+    )
+    values = {"LNDFW_AIRSPD_MAX": 2.0, "LNDFW_VELI_MAX": 2.0, "LNDFW_VEL_XY_MAX": 1.0}
+    values |= {"LNDFW_VEL_Z_MAX": 1.0, "COM_DISARM_LAND": -1.0, "LNDFW_TRIG_TIME": 0.125}
+    inputs = make_trace(knobs)
+    assert (inputs.launch_waiting | inputs.runway_clamp).sum() > 100
+    assert_grid_equals_reference(inputs, [make_params("px4-1.18", values)])

@@ -9,8 +9,9 @@ import pytest
 
 from fwland.core.errors import ParamError
 from fwland.core.params import make_params
-from fwland.detector.fixedwing import run_fast, run_grid, run_reference
+from fwland.detector.grid import run_fast, run_grid
 from fwland.detector.inputs import DetectorInputs
+from fwland.detector.reference import run_reference
 
 RATE_HZ = 100.0
 

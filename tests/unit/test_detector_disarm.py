@@ -129,14 +129,12 @@ def test_scalar_and_array_auto_disarm_agree() -> None:
         np.testing.assert_array_equal(arr[:, j], ref)
 
 
-def test_fast_form_solves_rearm_and_clamp_without_the_reference(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
+def test_fast_form_solves_rearm_and_clamp_without_the_reference() -> None:
     """Two flights with a re-arm between them, and a launch clamp while flying: extra
     passes with the derived armed state / clamp rows solve them, no reference fallback."""
     from fwland.core.params import make_params
-    from fwland.detector import vectorized
-    from fwland.detector.fixedwing import run_grid, run_reference
+    from fwland.detector.grid import run_grid
+    from fwland.detector.reference import run_reference
 
     n = 2500
     armed = np.ones(n, dtype=bool)
@@ -149,12 +147,8 @@ def test_fast_form_solves_rearm_and_clamp_without_the_reference(
     inputs = cycles(n, armed=armed, airspeed_m_s=air, launch_waiting=waiting)
     points = [make_params(overrides={"LNDFW_AIRSPD_MAX": a}) for a in (4.0, 6.0, 8.0)]
     expected = [run_reference(inputs, q) for q in points]
-
-    def no_reference(*_args: object) -> None:
-        raise AssertionError("fell back to the reference")
-
-    monkeypatch.setattr(vectorized, "run_reference", no_reference)
     grid = run_grid(inputs, points)
+    assert grid.reference_points == 0
     for j, ref in enumerate(expected):
         assert ref.disarm.sum() == 2
         np.testing.assert_array_equal(grid.landed[:, j], ref.landed)

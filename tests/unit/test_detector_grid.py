@@ -7,7 +7,8 @@ import numpy as np
 from fwland.core.grid import grid_points, parse_grid
 from fwland.core.params import make_params
 from fwland.core.seeding import rng
-from fwland.detector.fixedwing import run_grid, run_reference
+from fwland.detector.grid import run_grid
+from fwland.detector.reference import run_reference
 from tests.unit.test_detector import cycles
 
 

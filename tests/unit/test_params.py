@@ -85,7 +85,8 @@ def test_adding_a_profile_is_data(monkeypatch: pytest.MonkeyPatch) -> None:
     import numpy as np
 
     from fwland.core import profiles
-    from fwland.detector.fixedwing import run_grid, run_reference
+    from fwland.detector.grid import run_grid
+    from fwland.detector.reference import run_reference
     from tests.unit.test_detector import cycles
 
     main = dataclasses.replace(profiles.PX4_1_18, name="px4-main", rotation_check=False)

@@ -1,17 +1,10 @@
-"""PX4's fixed-wing land detector (SPEC 2) with commander auto-disarm (SPEC 3).
+"""PX4's fixed-wing land detector (SPEC 2) with commander auto-disarm (SPEC 3): the reference.
 
-Two implementations, one truth (DESIGN rule 6):
-
-- :func:`run_reference` steps one cycle at a time and reads like PX4's
-  ``FixedwingLandDetector::_get_landed_state`` plus the ``LandDetector`` base cycle, with
-  float32 state (numpy float32 scalars, like the firmware's ``float``).
-- :func:`run_grid` evaluates many parameter sets at once. The filters have no parameters, so
-  they run once per trace (a tight loop with exact float32 rounding); thresholds, the landed
-  hysteresis and auto-disarm are then vectorised over the whole grid. Two things feed back
-  into the filters: an auto-disarm freezes them until re-arm, and the launch/runway clamp
-  depends on the previous landed state. Both are checked per point; the rare points whose
-  gate differs from the shared one are recomputed (see :func:`run_grid`). Property tests prove
-  the two forms equal on landed, raw, disarm and armed.
+Two implementations, one truth (DESIGN rule 6): :func:`run_reference` here steps one cycle at a
+time and reads like PX4's ``FixedwingLandDetector::_get_landed_state`` plus the ``LandDetector``
+base cycle, with float32 state (numpy float32 scalars, like the firmware's ``float``);
+:func:`fwland.detector.grid.run_grid` evaluates many parameter sets at once and property tests
+prove the two equal on landed, raw, disarm, armed and the filter states.
 
 Faithfulness notes and deliberate deviations (tests in tests/unit/test_detector*.py):
 
@@ -34,91 +27,32 @@ Faithfulness notes and deliberate deviations (tests in tests/unit/test_detector*
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from fwland.core.params import ParamSet
 from fwland.core.profiles import Profile
 from fwland.detector.commander import AutoDisarm
 from fwland.detector.hysteresis import Hysteresis, seconds_to_us
 from fwland.detector.inputs import DetectorInputs
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
-F32 = np.float32
-
-# Filter coefficients x = a*x + b*u (SPEC 2.2 step 4, FixedwingLandDetector.cpp).
-A_XY, B_XY = F32(0.97), F32(0.03)
-A_Z, B_Z = F32(0.99), F32(0.01)
-A_AS, B_AS = F32(0.95), F32(0.05)
-A_ACC, B_ACC = F32(0.8), F32(0.18)  # leaky: DC gain 0.9 (SPEC 2.5)
-A_ROT, B_ROT = F32(0.95), F32(0.05)
-#: matrix::radians: deg * (float(M_PI) / 180.f), all float32.
-DEG_TO_RAD_F32 = F32(F32(math.pi) / F32(180.0))
-
-
-#: SPEC 9.1 output columns, in order.
-OUTPUT_COLUMNS = (
-    "t_s",
-    "landed",
-    "landed_raw",
-    "f_vxy_m_s",
-    "f_vz_m_s",
-    "f_airspeed_m_s",
-    "f_accel_m_s2",
-    "f_rot_rad_s",
-    "disarm",
+from fwland.detector.model import (
+    A_ACC,
+    A_AS,
+    A_ROT,
+    A_XY,
+    A_Z,
+    B_ACC,
+    B_AS,
+    B_ROT,
+    B_XY,
+    B_Z,
+    DEG_TO_RAD_F32,
+    F32,
+    FILTER_COLUMNS,
+    DetectorOutput,
+    trigger_time_s,
 )
-FILTER_COLUMNS = OUTPUT_COLUMNS[3:8]
-
-
-@dataclass(frozen=True)
-class DetectorOutput:
-    """One detector run; every array has shape ``(n,)`` (SPEC 9.1 output columns).
-
-    ``f_*`` are the float32 filter states after each cycle (as float64). ``disarm`` is True on
-    the cycle auto-disarm fires; ``armed`` is the effective armed state the detector used in
-    that cycle (the input, or False after an auto-disarm until re-armed).
-    """
-
-    t_s: FloatArray
-    landed: BoolArray
-    landed_raw: BoolArray
-    f_vxy_m_s: FloatArray
-    f_vz_m_s: FloatArray
-    f_airspeed_m_s: FloatArray
-    f_accel_m_s2: FloatArray
-    f_rot_rad_s: FloatArray
-    disarm: BoolArray
-    armed: BoolArray
-    params: ParamSet | None = None
-
-    def columns(self) -> dict[str, npt.NDArray[Any]]:
-        """The SPEC 9.1 output columns in order."""
-        return {n: getattr(self, n) for n in OUTPUT_COLUMNS}
-
-
-@dataclass(frozen=True)
-class GridOutput:
-    """Detector outputs for many parameter points: arrays ``(n, P)``, column p = ``points[p]``."""
-
-    points: tuple[ParamSet, ...]
-    t_s: FloatArray
-    landed: BoolArray
-    landed_raw: BoolArray
-    disarm: BoolArray
-    armed: BoolArray
-
-    def point(self, p: int) -> dict[str, npt.NDArray[Any]]:
-        """Column ``p`` as a dict of ``(n,)`` arrays."""
-        return {k: getattr(self, k)[:, p] for k in ("landed", "landed_raw", "disarm", "armed")}
-
-
-# --- the reference: one cycle at a time, like the firmware ----------------------------------
 
 
 @dataclass(frozen=True)
@@ -141,12 +75,6 @@ class _Cycle:
     wz: np.float32
     launch_waiting: bool
     runway_clamp: bool
-
-
-def trigger_time_s(params: ParamSet) -> float:
-    """LNDFW_TRIG_TIME, or the profile's fixed trigger time (px4-1.8, px4-1.11)."""
-    fixed = params.profile_data.fixed_trig_time_s
-    return fixed if fixed is not None else params["LNDFW_TRIG_TIME"]
 
 
 class FixedwingLandDetector:
@@ -301,45 +229,3 @@ def _with_armed(c: _Cycle, armed: bool) -> _Cycle:
     if c.armed == armed:
         return c
     return _Cycle(**{**c.__dict__, "armed": armed})
-
-
-def rate_note(inputs: DetectorInputs, profile: Profile) -> str | None:
-    """A warning when the rows are not at the profile's cycle rate (SPEC 2.5), else None.
-
-    The filters step once per row, so running a 50 Hz profile on 100 Hz rows halves every
-    time constant. Tolerance 20 % of the median interval.
-    """
-    if inputs.n < 3:
-        return None
-    rate_hz = 1.0 / float(np.median(np.diff(inputs.t_s)))
-    if abs(rate_hz / profile.rate_hz - 1.0) <= 0.2:
-        return None
-    return (
-        f"rows are at {rate_hz:.4g} Hz but {profile.name} ran its detector at "
-        f"{profile.rate_hz:g} Hz; the filters step once per row, so their time constants "
-        f"scale by {profile.rate_hz / rate_hz:.3g} (resample the input to fix)"
-    )
-
-
-# --- the fast form (implemented in fwland.detector.vectorized) ----------------------------
-
-
-def run_grid(inputs: DetectorInputs, points: Sequence[ParamSet]) -> GridOutput:
-    """Evaluate every parameter point on one trace; equal, exactly, to :func:`run_reference`.
-
-    ``points`` must share one profile. Returns :class:`GridOutput` with ``(n, P)`` bool arrays
-    (C order). The filters run once for the trace; thresholds, hysteresis and auto-disarm
-    are vectorised over the grid, touching each (cycle, point) cell only a few times. Points
-    whose auto-disarm is followed by a re-arm, or whose clamp meets landed False, change their
-    own filter gate; they are recomputed one by one with the reference (rare in practice).
-    """
-    from fwland.detector import vectorized
-
-    return vectorized.run_grid(inputs, points)
-
-
-def run_fast(inputs: DetectorInputs, params: ParamSet) -> DetectorOutput:
-    """One point through the fast form, with filter states (the ``fwland detect`` path)."""
-    from fwland.detector import vectorized
-
-    return vectorized.run_single(inputs, params)

@@ -1,0 +1,100 @@
+"""What the fixed-wing detector's two implementations share (SPEC 2.2, 9.1): the filter
+coefficients, the trigger time, and the output types.
+
+:mod:`fwland.detector.reference` (one cycle at a time, like the firmware) and
+:mod:`fwland.detector.grid` (a whole parameter grid at once) both import this module and
+never each other, except that the fast form runs the reference as its counted last resort
+(:attr:`GridOutput.reference_points`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from fwland.core.params import ParamSet
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+F32 = np.float32
+
+# Filter coefficients x = a*x + b*u (SPEC 2.2 step 4, FixedwingLandDetector.cpp).
+A_XY, B_XY = F32(0.97), F32(0.03)
+A_Z, B_Z = F32(0.99), F32(0.01)
+A_AS, B_AS = F32(0.95), F32(0.05)
+A_ACC, B_ACC = F32(0.8), F32(0.18)  # leaky: DC gain 0.9 (SPEC 2.5)
+A_ROT, B_ROT = F32(0.95), F32(0.05)
+#: matrix::radians: deg * (float(M_PI) / 180.f), all float32.
+DEG_TO_RAD_F32 = F32(F32(math.pi) / F32(180.0))
+
+
+#: SPEC 9.1 output columns, in order.
+OUTPUT_COLUMNS = (
+    "t_s",
+    "landed",
+    "landed_raw",
+    "f_vxy_m_s",
+    "f_vz_m_s",
+    "f_airspeed_m_s",
+    "f_accel_m_s2",
+    "f_rot_rad_s",
+    "disarm",
+)
+FILTER_COLUMNS = OUTPUT_COLUMNS[3:8]
+
+
+@dataclass(frozen=True)
+class DetectorOutput:
+    """One detector run; every array has shape ``(n,)`` (SPEC 9.1 output columns).
+
+    ``f_*`` are the float32 filter states after each cycle (as float64). ``disarm`` is True on
+    the cycle auto-disarm fires; ``armed`` is the effective armed state the detector used in
+    that cycle (the input, or False after an auto-disarm until re-armed).
+    """
+
+    t_s: FloatArray
+    landed: BoolArray
+    landed_raw: BoolArray
+    f_vxy_m_s: FloatArray
+    f_vz_m_s: FloatArray
+    f_airspeed_m_s: FloatArray
+    f_accel_m_s2: FloatArray
+    f_rot_rad_s: FloatArray
+    disarm: BoolArray
+    armed: BoolArray
+    params: ParamSet | None = None
+
+    def columns(self) -> dict[str, npt.NDArray[Any]]:
+        """The SPEC 9.1 output columns in order."""
+        return {n: getattr(self, n) for n in OUTPUT_COLUMNS}
+
+
+@dataclass(frozen=True)
+class GridOutput:
+    """Detector outputs for many parameter points: arrays ``(n, P)``, column p = ``points[p]``.
+
+    ``reference_points``: how many points the fast form could not solve and re-evaluated with
+    the reference (exact either way; a sign of a slow case, 0 on every generated trace).
+    """
+
+    points: tuple[ParamSet, ...]
+    t_s: FloatArray
+    landed: BoolArray
+    landed_raw: BoolArray
+    disarm: BoolArray
+    armed: BoolArray
+    reference_points: int = 0
+
+    def point(self, p: int) -> dict[str, npt.NDArray[Any]]:
+        """Column ``p`` as a dict of ``(n,)`` arrays."""
+        return {k: getattr(self, k)[:, p] for k in ("landed", "landed_raw", "disarm", "armed")}
+
+
+def trigger_time_s(params: ParamSet) -> float:
+    """LNDFW_TRIG_TIME, or the profile's fixed trigger time (px4-1.8, px4-1.11)."""
+    fixed = params.profile_data.fixed_trig_time_s
+    return fixed if fixed is not None else params["LNDFW_TRIG_TIME"]
