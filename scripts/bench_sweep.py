@@ -20,10 +20,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from fwland.study.sweep import SweepConfig, run_sweep
+from fwland.core.grid import parse_grid
+from fwland.study.plan import SweepConfig
+from fwland.study.sweep import run_sweep
 
-GRID_21 = ("LNDFW_AIRSPD_MAX=2:12:0.5", "LNDFW_VELI_MAX=2:12:0.5")
-GRID_1 = ("LNDFW_AIRSPD_MAX=6", "LNDFW_VELI_MAX=8")
+GRID_21 = parse_grid(["LNDFW_AIRSPD_MAX=2:12:0.5", "LNDFW_VELI_MAX=2:12:0.5"])
+GRID_1 = parse_grid(["LNDFW_AIRSPD_MAX=6", "LNDFW_VELI_MAX=8"])
 
 
 def timed_sweep(**kw: object) -> float:

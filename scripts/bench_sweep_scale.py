@@ -31,7 +31,8 @@ import psutil  # type: ignore[import-untyped]
 
 SWEEP_CODE = (
     "import json, sys\n"
-    "from fwland.study.sweep import SweepConfig, run_sweep\n"
+    "from fwland.study.plan import SweepConfig\n"
+    "from fwland.study.sweep import run_sweep\n"
     "run_sweep(SweepConfig(**json.loads(sys.argv[1])))\n"
 )
 

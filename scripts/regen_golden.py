@@ -15,16 +15,28 @@ import sys
 import tempfile
 from pathlib import Path
 
-from fwland.study.sweep import SweepConfig, run_sweep
+from fwland.core.grid import parse_grid
+from fwland.core.profiles import DEFAULT_PROFILE
+from fwland.study.plan import SweepConfig
+from fwland.study.sweep import run_sweep
 
 GOLDEN_DIR = Path(__file__).resolve().parents[1] / "tests" / "golden" / "sweep_tiny"
 
 
 def golden_config(output_dir: str) -> SweepConfig:
-    """The golden sweep's configuration (tuples for the JSON lists)."""
+    """The golden sweep's configuration: the JSON holds CLI-style strings, parsed like the CLI
+    parses them (tuples for the lists, ``--grid`` text through fwland.core.grid)."""
     raw = json.loads((GOLDEN_DIR / "config.json").read_text())
     kw = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()}
-    return SweepConfig(**kw, output_dir=output_dir)
+    return SweepConfig(
+        airframes=kw["airframes"],
+        scenarios=kw["scenarios"],
+        runs=kw["runs"],
+        grid=parse_grid(kw["grid"], kw.get("profile", DEFAULT_PROFILE)),
+        seed=kw["seed"],
+        jobs=kw["jobs"],
+        output_dir=output_dir,
+    )
 
 
 def main() -> int:

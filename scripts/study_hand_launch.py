@@ -27,12 +27,12 @@ from typing import Any
 import numpy as np
 
 from fwland.core.params import make_params, param_specs
-from fwland.sensing.sensors import SensorConfig
+from fwland.io.csvformat import fmt_metric, fmt_value
+from fwland.sensing.config import SensorConfig
 from fwland.sim.airframes import AIRFRAMES
 from fwland.sim.scenarios import nominal_draw
 from fwland.sim.simulator import simulate
-from fwland.study.report import fmt_metric, fmt_value
-from fwland.study.sweep import evaluate_trace
+from fwland.study.worker import evaluate_trace
 
 THROW_FACTORS = (0.4, 0.6, 0.8, 1.0, 1.2, 1.4)
 HANDLING_MODES = ("carrying", "tilting", "run_up")

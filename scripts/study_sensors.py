@@ -31,13 +31,13 @@ from pathlib import Path
 import numpy as np
 
 from fwland.core.params import make_params
-from fwland.metrics.per_run import Aggregator, wilson_interval
-from fwland.sensing.sensors import SensorConfig
+from fwland.io.csvformat import fmt_metric, fmt_value
+from fwland.sensing.config import SensorConfig
 from fwland.sim.airframes import AIRFRAMES
 from fwland.sim.scenarios import nominal_draw
 from fwland.sim.simulator import simulate
-from fwland.study.report import fmt_metric, fmt_value
-from fwland.study.sweep import evaluate_trace
+from fwland.study.aggregate import Aggregator, wilson_interval
+from fwland.study.worker import evaluate_trace
 
 SENSORS = ("ms4525", "sdp33", "ideal")
 PATHS = ("kalman", "px4")

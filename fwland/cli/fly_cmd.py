@@ -7,8 +7,8 @@ import math
 import click
 
 from fwland.core.profiles import DEFAULT_PROFILE
+from fwland.sensing.config import AIRSPEED_SENSORS, FAULTS
 from fwland.sensing.estimation import AIRSPEED_PATHS
-from fwland.sensing.sensors import AIRSPEED_SENSORS, FAULTS
 from fwland.sim.airframes import AIRFRAMES
 from fwland.sim.scenarios import SCENARIO_NAMES
 
@@ -61,7 +61,7 @@ def fly_command(
       fwland fly --airframe zagi --scenario hand_launch --seed 3 -o run/
       fwland fly --airframe zagi --scenario approach --sensor sdp33 --airspeed-path px4 -o run/
     """
-    from fwland.sensing.sensors import SensorConfig
+    from fwland.sensing.config import SensorConfig
     from fwland.sim.flight import fly_to_dir
 
     sensor_config = SensorConfig(airspeed_sensor=sensor, fault=fault)

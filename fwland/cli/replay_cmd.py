@@ -7,7 +7,9 @@ from pathlib import Path
 
 import click
 
-from fwland.logs.replay import DEFAULT_TOLERANCE_S, format_report, replay, write_outputs
+from fwland.core.grid import parse_assignments, parse_grid
+from fwland.logs.replay import DEFAULT_TOLERANCE_S, replay
+from fwland.logs.replay_files import format_report, write_outputs
 
 
 @click.command(name="replay")
@@ -75,11 +77,13 @@ def replay_command(
       fwland replay flight.ulg -o replay/
       fwland replay flight.ulg --set LNDFW_AIRSPD_MAX=6 --grid LNDFW_VEL_XY_MAX=3:6:0.5
     """
+    # with --profile auto the ranges are checked once the log has chosen the profile
+    known = None if profile == "auto" else profile
     result = replay(
         log,
         profile=profile,
-        assignments=assignments,
-        grid_specs=grid_specs,
+        overrides=parse_assignments(assignments, known),
+        grid=parse_grid(grid_specs, known),
         tolerance_s=tolerance_s,
         allow_truncated=allow_truncated,
     )

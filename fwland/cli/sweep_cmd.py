@@ -8,7 +8,7 @@ from typing import Any
 
 import click
 
-from fwland.study.sweep import AIRSPEED_PATH_CHOICES, DEFAULT_RUNS, SweepConfig
+from fwland.study.plan import AIRSPEED_PATH_CHOICES, DEFAULT_RUNS, SweepConfig
 
 HELP = f"""Sweep LNDFW_* parameters over Monte Carlo JSBSim flights; reports per airframe.
 
@@ -117,15 +117,17 @@ def _progress_bar(enabled: bool) -> tuple[Any, Any]:
 )
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary table.")
 def sweep_command(quiet: bool, **kw: Any) -> None:
-    from fwland.study.report import summary_lines
+    from fwland.core.grid import parse_assignments, parse_grid
+    from fwland.study.report_tables import summary_lines
     from fwland.study.sweep import run_sweep
 
+    profile = kw["profile"]
     config = SweepConfig(
         airframes=tuple(kw["airframes"]),
         scenarios=tuple(kw["scenarios"]),
         runs=kw["runs"],
-        grid=tuple(kw["grid"]),
-        set_values=tuple(kw["set_values"]),
+        grid=parse_grid(kw["grid"], profile),
+        set_values=parse_assignments(kw["set_values"], profile),
         params_file=kw["params_file"],
         profile=kw["profile"],
         airspeed_path=kw["airspeed_path"],

@@ -1,4 +1,5 @@
-"""Helpers for the read-only, shape-checked array structs (DESIGN rule 4)."""
+"""Array helpers shared by every table: read-only, shape-checked structs (DESIGN rule 4), and the
+one zero-order hold (:func:`hold_index`, :func:`hold`) that samples a signal at other times."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import dataclasses
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 
 def freeze_fields(obj: Any, length_field: str, *, dtypes: dict[str, Any]) -> None:
@@ -34,3 +36,28 @@ def freeze_fields(obj: Any, length_field: str, *, dtypes: dict[str, Any]) -> Non
                 f"{type(obj).__name__}.{name} has shape {shape}, but {length_field} has shape "
                 f"{ref_shape}: time must be axis 0 with the same length"
             )
+
+
+def hold_index(
+    t_src_s: npt.ArrayLike, t_s: npt.ArrayLike, *, tolerance_s: float = 0.0
+) -> npt.NDArray[np.intp]:
+    """Zero-order hold: index of the last source sample at or before each time (``t_src_s``
+    sorted), -1 before the first. A sample up to ``tolerance_s`` after a time counts as at it
+    (simulated clocks built from sums of steps; PX4 log times are exact: 0)."""
+    return np.searchsorted(t_src_s, np.asarray(t_s) + tolerance_s, side="right") - 1
+
+
+def hold(
+    t_src_s: npt.ArrayLike,
+    values: npt.NDArray[Any],
+    t_s: npt.ArrayLike,
+    before: float | bool,
+    *,
+    tolerance_s: float = 0.0,
+) -> npt.NDArray[Any]:
+    """``values`` (one per source sample) held at ``t_s``; ``before`` where no sample exists yet
+    (see :func:`hold_index`)."""
+    idx = hold_index(t_src_s, t_s, tolerance_s=tolerance_s)
+    if values.size == 0:
+        return np.full(np.shape(t_s), before)
+    return np.where(idx >= 0, values[np.maximum(idx, 0)], before)

@@ -6,7 +6,7 @@ the user's names to floats); only the CLI parses text. Every check is driven by 
 :class:`~fwland.core.params.ParamSpec`: names and aliases, units in the messages, ranges. With
 ``profile=None`` (``fwland replay --profile auto``, where the profile comes from the log) only
 the syntax and the names are checked here, and the ranges when the values meet the profile
-(:func:`check_grid`, :meth:`~fwland.core.params.ParamSet.with_values`).
+(:func:`validate_grid`, :meth:`~fwland.core.params.ParamSet.with_values`).
 
 The expansion, used by parsing, the default sweep grid and every grid evaluation:
 :func:`grid_axis` (START..STOP by STEP, STOP included within 1e-9 STEP) and
@@ -45,7 +45,7 @@ def grid_points(base: ParamSet, grid: Mapping[str, Sequence[float]]) -> tuple[Pa
     return tuple(base.with_values(dict(zip(names, v, strict=True))) for v in grid_values(grid))
 
 
-def check_grid(
+def validate_grid(
     grid: Mapping[str, Sequence[float]], profile: str = DEFAULT_PROFILE
 ) -> dict[str, tuple[float, ...]]:
     """``grid`` with every name known in ``profile``, given once, and every value in range."""
@@ -148,7 +148,7 @@ def parse_grid(
 
     START:STOP:STEP includes STOP when it lies on the step grid within a 1e-9 STEP
     tolerance (``4:10:0.5`` gives 13 values). Every value is range-checked (with
-    ``profile=None``: later, by :func:`check_grid`).
+    ``profile=None``: later, by :func:`validate_grid`).
     """
     out: dict[str, tuple[float, ...]] = {}
     canon_seen: dict[str, str] = {}

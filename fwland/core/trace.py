@@ -1,7 +1,7 @@
 """Trace: one simulated flight as a struct of read-only numpy arrays (time on axis 0).
 
-Produced by :mod:`fwland.sim.simulator` (the only JSBSim importer), consumed by
-:mod:`fwland.sensing.cycles` (sensors -> detector-cycle inputs) and :mod:`fwland.metrics.per_run`
+Produced by :func:`fwland.sim.simulator.simulate` (JSBSim), consumed by
+:mod:`fwland.sensing.cycles` (sensors -> detector-cycle inputs) and :mod:`fwland.metrics`
 (truth). All SI, unit in every name (SPEC 1). Frames: NED velocities (down positive), FRD body
 axes; specific force includes gravity (level at rest: ``f_z_m_s2 == -9.81``).
 
@@ -70,12 +70,43 @@ EVENT_NAMES: tuple[str, ...] = (
 
 
 @dataclass(frozen=True)
+class RunKey:
+    """Which run a trace is: airframe, scenario family, seed and Monte Carlo draw index.
+
+    Every random stream of the run is keyed by it (:mod:`fwland.core.seeding`: the sensors use
+    :attr:`stream_keys`); ``str(key)`` (``airframe/scenario/draw``) names the run in the run store
+    and in test fault patterns. Synthetic traces use :data:`SYNTHETIC`.
+    """
+
+    airframe: str
+    scenario: str
+    seed: int
+    draw_index: int
+
+    def __str__(self) -> str:
+        return f"{self.airframe}/{self.scenario}/{self.draw_index}"
+
+    @property
+    def stream_keys(self) -> tuple[str, str, int]:
+        """``(airframe, scenario, draw_index)``: the keys of the run's random streams."""
+        return (self.airframe, self.scenario, self.draw_index)
+
+
+#: The key of traces made up by tests and studies (not flown in JSBSim).
+SYNTHETIC = RunKey("synthetic", "synthetic", 0, 0)
+
+
+@dataclass(frozen=True)
 class Trace:
     """One flight. Every array has shape ``(n,)`` except ``contact_load_n`` ``(n, k)``.
 
-    ``meta`` carries the airframe, scenario, seed, the Monte Carlo draw values and anything
-    else worth recording (JSON-serialisable values only). ``failed_launch`` is True when a
-    hand-launch throw was too weak and the airframe ended on the ground (SPEC 8).
+    ``key`` names the run. ``failed_launch`` is True when a hand-launch throw was too weak and
+    the airframe ended on the ground (SPEC 8). What the sensor stage needs to know about the
+    flown scenario is typed: ``launch_detection_on`` (the vehicle flew an auto takeoff with
+    FW_LAUN_DETCN_ON = 1, so PX4's launch detector held "landed" until the throw) and
+    ``airspeed_sensor_failed`` (the run's airspeed sensor is to be treated as absent). ``meta``
+    records the flight's provenance and measured facts (JSON-serialisable values only, written
+    to ``events.json``); no computation reads it.
     """
 
     t_s: FloatArray
@@ -111,12 +142,15 @@ class Trace:
     airborne: BoolArray
     armed: BoolArray
     contact_load_n: FloatArray
+    key: RunKey
     contact_names: tuple[str, ...] = ()
     t_touchdown_s: float = math.nan
     t_rest_s: float = math.nan
     t_throw_s: float = math.nan
     t_release_s: float = math.nan
     failed_launch: bool = False
+    launch_detection_on: bool = False
+    airspeed_sensor_failed: bool = False
     meta: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:

@@ -14,9 +14,16 @@ samples of 0.01f is 0.049999997f, not above 0.05f, so six samples are needed.
 The detector only runs armed, in auto takeoff, with FW_LAUN_DETCN_ON = 1 (``active``); when it
 is not active it is reset to WAITING. The state reported for sample k is the state after
 processing sample k (what the land detector reads in the same cycle).
+
+:func:`push_detected_s` is the same rule in closed form for one push of constant acceleration,
+for the simulated vehicle's own launch detector (which starts its motor). Sampled at 100 Hz from
+the push's start, :func:`launch_states` detects it on exactly that sample
+(``tests/unit/test_detector_launch.py``).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import numpy.typing as npt
@@ -37,6 +44,20 @@ def _dt32(t_s: npt.NDArray[np.float64]) -> list[np.float32]:
     dt[0] = DT_MAX_S
     dt[1:] = (t_us[1:] - t_us[:-1]).astype(np.float32) * np.float32(1e-6)
     return list(np.clip(dt, np.float32(DT_MIN_S), np.float32(DT_MAX_S)))
+
+
+def push_detected_s(accel_m_s2: float, duration_s: float, params: ParamSet) -> float:
+    """When a push of constant acceleration ``accel_m_s2`` (norm, m/s^2) lasting ``duration_s``
+    is detected as a launch, in s after it starts; ``inf`` if never.
+
+    The counter grows only while the acceleration is above FW_LAUN_AC_THLD and the launch is
+    detected once it exceeds FW_LAUN_AC_T: after FW_LAUN_AC_T, if the push is stronger than the
+    threshold and lasts longer than that. (Float64 here; the firmware compares float32.)
+    """
+    ac_t = params["FW_LAUN_AC_T"]
+    if not accel_m_s2 > params["FW_LAUN_AC_THLD"] or not duration_s > ac_t:
+        return math.inf
+    return ac_t
 
 
 def launch_states(

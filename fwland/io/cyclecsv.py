@@ -30,6 +30,7 @@ from fwland.core.errors import InputFileError
 from fwland.detector.inputs import COLUMNS, DetectorInputs
 from fwland.detector.model import OUTPUT_COLUMNS, DetectorOutput
 from fwland.io.atomic import atomic_open
+from fwland.io.csvformat import FIXED_6, FLOAT32_9, bool_cells, exact_cells, printf_cells
 
 #: Columns whose values must be 0 or 1.
 BOOL_COLUMNS = tuple(name for name, (dtype, _r, _d) in COLUMNS.items() if dtype is np.bool_)
@@ -136,15 +137,14 @@ def read_inputs_csv(path: str | os.PathLike[str]) -> DetectorInputs:
 
 
 def _column_text(name: str, values: npt.NDArray[Any], exact: bool) -> list[str]:
-    """Text of one column: 0/1 for booleans; shortest round-trip repr (inputs, ``exact``);
-    else ``t_s`` with 6 decimals (microseconds) and float32 states with 9 digits."""
+    """Text of one column (:mod:`fwland.io.csvformat`): 0/1 for booleans; shortest round-trip
+    text (inputs, ``exact``); else ``t_s`` with 6 decimals (microseconds) and float32 states
+    with 9 significant digits."""
     if values.dtype == np.bool_:
-        return np.where(values, "1", "0").tolist()
-    floats = values.astype(np.float64).tolist()
+        return bool_cells(values)
     if exact:
-        return [repr(v) for v in floats]
-    fmt = "%.6f" if name == "t_s" else "%.9g"
-    return [fmt % v for v in floats]
+        return exact_cells(values)
+    return printf_cells(values, FIXED_6 if name == "t_s" else FLOAT32_9)
 
 
 def _write_table(fh: IO[str], columns: Mapping[str, npt.NDArray[Any]], exact: bool) -> None:

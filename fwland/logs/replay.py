@@ -5,7 +5,7 @@ computes. Steps: pick the profile from the log (:func:`choose_profile`), take th
 LNDFW_* / COM_DISARM_* values unless overridden (:func:`log_params`), step the detector at the
 profile's rate, match reconstructed transitions with the logged ones within a stated tolerance
 (:func:`compare`), and, for a what-if grid, summarise every grid point (:func:`grid_rows`).
-The second half of this module formats the printed comparison and writes the files.
+The printed comparison and the files are :mod:`fwland.logs.replay_files`.
 
 Why a tolerance and not equality: the log holds local position at ~10 Hz and airspeed at
 ~1 Hz while the detector ran at ~100 Hz on unlogged samples, so the reconstructed filters see
@@ -23,14 +23,14 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import hold_index
 from fwland.core.errors import FwlandError, ParamError
-from fwland.core.grid import grid_points, parse_assignments, parse_grid
+from fwland.core.grid import grid_points, validate_grid
 from fwland.core.params import ParamSet, canonical_name, make_params
 from fwland.core.profiles import DEFAULT_PROFILE, Profile, get_profile
 from fwland.detector.grid import run_grid
 from fwland.detector.inputs import DetectorInputs
 from fwland.detector.reference import run_reference
-from fwland.io.paramsfile import write_params_file
 from fwland.logs import ulog
 
 #: Default match tolerance (s): local position is logged at 10 Hz (0.1 s input lag at most),
@@ -186,15 +186,16 @@ def replay(
     path: str | Path,
     *,
     profile: str = "auto",
-    assignments: Sequence[str] = (),
-    grid_specs: Sequence[str] = (),
+    overrides: Mapping[str, float] | None = None,
+    grid: Mapping[str, Sequence[float]] | None = None,
     tolerance_s: float = DEFAULT_TOLERANCE_S,
     allow_truncated: bool = False,
 ) -> ReplayResult:
     """Replay the ULog at ``path``; see the module docstring.
 
-    ``assignments`` are ``NAME=VALUE`` overrides (``--set``), ``grid_specs`` what-if axes
-    (``--grid NAME=START:STOP:STEP`` or ``NAME=V1,V2``) around the replay's parameters.
+    ``overrides``: parameter name -> value, replacing the log's (``--set``); ``grid``: name ->
+    values, what-if axes around the replay's parameters (``--grid``). Both are checked against
+    the chosen profile (names, ranges) before the log is resampled.
     """
     if not tolerance_s > 0:
         raise FwlandError(f"--tolerance must be > 0 s, got {tolerance_s!r}")
@@ -204,8 +205,8 @@ def replay(
     mismatch = (
         () if auto.name == prof.name else (f"the log looks like {auto.name} ({auto_reason})",)
     )
-    overrides = parse_assignments(list(assignments), prof.name)
-    params, origins, pnotes = log_params(log.meta, prof, overrides)
+    params, origins, pnotes = log_params(log.meta, prof, dict(overrides or {}))
+    axes = validate_grid(grid, prof.name) if grid else {}
     inputs = ulog.resample(
         log.topics, prof.rate_hz, physical_airspeed_only=prof.name not in _NO_SOURCE_CHECK
     )
@@ -214,20 +215,19 @@ def replay(
     logged = logged_landed_at(log.reference, inputs.t_s)
     matches = compare(log.reference, trs, tolerance_s, t0_s=float(inputs.t_s[0]))
     matches = tuple(_with_cause(m, inputs, out, params, prof, log.topics) for m in matches)
-    grid = parse_grid(list(grid_specs), prof.name) if grid_specs else {}
     rows: tuple[dict[str, Any], ...] = ()
-    if grid:
-        points = grid_points(params, grid)
+    if axes:
+        points = grid_points(params, axes)
         gout = run_grid(inputs, points)
 
         def cause(i: int, point: ParamSet) -> str:  # filters before the first takeoff are shared
             return "+".join(k for k, c in exceeded(out, inputs, point, prof).items() if c[i])
 
-        rows = grid_rows(gout, grid, logged, log.reference, tolerance_s, cause)
+        rows = grid_rows(gout, axes, logged, log.reference, tolerance_s, cause)
     notes = (*log.meta.notes, *mismatch, *pnotes, *_launch_notes(log, prof, params))
     return ReplayResult(
         log, prof, reason, params, origins, inputs, out, trs, matches, tolerance_s, logged,
-        grid, rows, notes,
+        axes, rows, notes,
     )  # fmt: skip
 
 
@@ -247,7 +247,7 @@ def logged_landed_at(ref: ulog.LogReference, t_s: npt.NDArray[np.float64]) -> An
     """The logged landed state (1.0 / 0.0) held at ``t_s``; nan where the log says nothing."""
     if ref.initial_landed is None:
         return np.full(t_s.shape, np.nan)
-    idx, _age = ulog.hold(t_s, ref.t_s)
+    idx = hold_index(ref.t_s, t_s)
     held = np.where(idx >= 0, ref.landed[np.clip(idx, 0, None)], float(ref.initial_landed))
     return held.astype(np.float64)
 
@@ -415,241 +415,3 @@ def false_landed_intervals(
             continue
         out.append((float(t[a]), float(t[min(int(b), t.size - 1)])))
     return out
-
-
-# --------------------------------------------------------------------------- report text
-
-
-def format_report(res: ReplayResult) -> str:
-    """The printed summary: log, profile, parameters, inputs, notes, transition comparison."""
-    m, tp = res.log.meta, res.log.topics
-    used = [t for t in (tp.lpos, tp.airspeed, tp.accel, tp.gyro, tp.armed) if t is not None]
-    launch_on = bool(res.params.get("FW_LAUN_DETCN_ON", 0.0))
-    shown = [p for p in res.param_origins if launch_on or not p.name.startswith("FW_LAUN_")]
-    lines = [
-        f"log:      {Path(m.path).name}: PX4 {m.version_text} on {m.hardware}, {m.vehicle_type}, "
-        f"{m.duration_s:.1f} s",
-        f"profile:  {res.profile.name} ({res.profile_reason}), {res.profile.rate_hz:g} Hz",
-        "params:   " + ", ".join(f"{p.name}={p.value:g} ({p.origin})" for p in shown),
-        "inputs:   "
-        + ", ".join(f"{t.source} {t.rate_hz:.3g} Hz" for t in used)
-        + f"; held at {res.profile.rate_hz:g} Hz, {res.inputs.n} cycles",
-    ]
-    lines += [f"note:     {n}" for n in res.notes]
-    lines.append(
-        f"transitions vs {res.log.reference.source} (tolerance {res.tolerance_s:g} s, "
-        f"diff = replay - logged):"
-    )
-    lines.append(f"  {'event':<8} {'logged_s':>9} {'replay_s':>9} {'diff_s':>7}  result  cause")
-    for mt in res.matches:
-        lines.append(
-            f"  {mt.kind:<8} {_num(mt.logged_s, 3):>9} {_num(mt.replay_s, 3):>9} "
-            f"{_num(mt.diff_s, 3, signed=True):>7}  {'ok' if mt.ok else 'DIFF':<6}  {mt.cause}"
-        )
-    if not res.matches:
-        lines.append("  (no transitions logged or reconstructed)")
-    lines.append(_disarm_line(res))
-    if res.grid_rows:
-        lines.append(_grid_line(res.grid_rows))
-    n_ok = sum(1 for mt in res.matches if mt.ok and mt.logged_s is not None)
-    n_log = len(res.log.reference.transitions)
-    n_extra = sum(1 for mt in res.matches if mt.cause.startswith("extra"))
-    verdict = "agrees" if res.agrees else "differs"
-    lines.append(
-        f"result:   {verdict}: {n_ok}/{n_log} logged transitions reproduced within "
-        f"{res.tolerance_s:g} s, {n_extra} extra"
-    )
-    return "\n".join(lines)
-
-
-def _disarm_line(res: ReplayResult) -> str:
-    t = res.output.t_s
-    fired = [float(t[i]) for i in np.flatnonzero(np.asarray(res.output.disarm, bool))]
-    logged = [ts for ts, armed in res.log.reference.armed_transitions if not armed]
-
-    def fmt(xs: Sequence[float]) -> str:
-        return ", ".join(f"{x:.3f} s" for x in xs) or "none"
-
-    return f"disarm:   replay auto-disarm {fmt(fired)}; logged disarm {fmt(logged)}"
-
-
-def _grid_line(rows: Sequence[Mapping[str, Any]]) -> str:
-    firsts = [r["first_takeoff_s"] for r in rows if math.isfinite(r["first_takeoff_s"])]
-    span = f"{min(firsts):.3f}-{max(firsts):.3f} s" if firsts else "none"
-    n_false = sum(1 for r in rows if r["false_landed_n"])
-    n_air = sum(1 for r in rows if r["disarm_in_air"])
-    return (
-        f"what-if:  {len(rows)} grid points (grid.csv): first takeoff {span}, {n_false} with "
-        f"false landings in flight, {n_air} with an in-air disarm"
-    )
-
-
-def _num(x: float | None, digits: int, signed: bool = False) -> str:
-    if x is None or not math.isfinite(x):
-        return "-"
-    return f"{x:+.{digits}f}" if signed else f"{x:.{digits}f}"
-
-
-# --------------------------------------------------------------------------- files
-
-
-def write_outputs(res: ReplayResult, out_dir: str | Path, *, plot: bool = True) -> list[Path]:
-    """Write detector_inputs.csv, replay.params (the replay's parameters, QGC format),
-    replay.csv, replay.json, grid.csv (with a grid) and replay.png (``plot``) into ``out_dir``,
-    each atomically. Returns the paths written. ``fwland detect detector_inputs.csv --profile P
-    --params replay.params`` reproduces the replay's landed output."""
-    from fwland.io import atomic, cyclecsv
-
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise FwlandError(f"cannot create output directory {out}: {exc.strerror}") from exc
-    names = ("detector_inputs.csv", "replay.params", "replay.csv", "replay.json")
-    paths = [out / n for n in names]
-    cyclecsv.write_inputs_csv(paths[0], res.inputs)  # atomic itself
-    values = {p.name: p.value for p in res.param_origins}
-    write_params_file(paths[1], values, profile=res.profile.name)  # atomic itself
-    atomic.atomic_write_text(paths[2], _csv_text_columns(replay_columns(res)))
-    atomic.atomic_write_text(paths[3], json_text(res))
-    if res.grid_rows:
-        paths.append(out / "grid.csv")
-        atomic.atomic_write_text(paths[-1], _csv_text_rows(list(res.grid_rows)))
-    if plot:
-        paths.append(out / "replay.png")
-        with atomic.atomic_open(paths[-1], "wb") as fh:
-            plot_replay(res, fh)
-    return paths
-
-
-_OUTPUT_COLUMNS = ("f_vxy_m_s", "f_vz_m_s", "f_airspeed_m_s", "f_accel_m_s2", "f_rot_rad_s",
-                   "landed_raw", "landed", "disarm")  # fmt: skip
-
-
-def replay_columns(res: ReplayResult) -> dict[str, Any]:
-    """replay.csv columns: the inputs, filter states, landed, disarm, effective armed and the
-    logged landed state (nan where the log has none), one row per cycle."""
-    cols: dict[str, Any] = dict(res.inputs.columns())
-    cols.update({k: np.asarray(getattr(res.output, k)) for k in _OUTPUT_COLUMNS})
-    cols["armed_effective"] = np.asarray(res.output.armed)
-    cols["logged_landed"] = res.logged_landed
-    return cols
-
-
-def _fmt_column(name: str, arr: Any) -> list[str]:
-    a = np.asarray(arr)
-    if a.dtype == np.bool_:
-        return ["1" if x else "0" for x in a.tolist()]
-    spec = ".6f" if name == "t_s" else ".7g"
-    return ["nan" if not math.isfinite(x) else format(x, spec) for x in a.astype(float).tolist()]
-
-
-def _csv_text_columns(cols: Mapping[str, Any]) -> str:
-    """Column arrays -> CSV text (fixed float format: the same log gives the same bytes)."""
-    formatted = [_fmt_column(k, v) for k, v in cols.items()]
-    lines = [",".join(cols), *(",".join(row) for row in zip(*formatted, strict=True))]
-    return "\n".join(lines) + "\n"
-
-
-def _csv_text_rows(rows: Sequence[Mapping[str, Any]]) -> str:
-    def cell(name: str, v: Any) -> str:
-        if isinstance(v, float):
-            spec = ".6f" if name.endswith("_s") else ".6g"  # times to the microsecond
-            return "nan" if not math.isfinite(v) else format(v, spec)
-        return str(v)
-
-    lines = [",".join(rows[0])] + [",".join(cell(k, v) for k, v in r.items()) for r in rows]
-    return "\n".join(lines) + "\n"
-
-
-def json_text(res: ReplayResult) -> str:
-    """replay.json: profile, parameters and their origins, notes and the comparison."""
-    import json
-
-    m = res.log.meta
-    doc = {
-        "log": m.path,
-        "px4_version": m.version_text,
-        "hardware": m.hardware,
-        "profile": res.profile.name,
-        "profile_reason": res.profile_reason,
-        "rate_hz": res.profile.rate_hz,
-        "params": {p.name: {"value": p.value, "origin": p.origin} for p in res.param_origins},
-        "reference": res.log.reference.source,
-        "tolerance_s": res.tolerance_s,
-        "agrees": res.agrees,
-        "transitions": [
-            {
-                "kind": x.kind,
-                "logged_s": x.logged_s,
-                "replay_s": x.replay_s,
-                "diff_s": x.diff_s,
-                "ok": x.ok,
-                "cause": x.cause,
-            }
-            for x in res.matches
-        ],
-        "topic_rates_hz": {k: round(v, 3) for k, v in sorted(m.topic_rates_hz.items())},
-        "notes": list(res.notes),
-    }
-    return json.dumps(doc, indent=2) + "\n"
-
-
-def plot_replay(res: ReplayResult, fh: Any) -> None:
-    """replay.png: each filtered signal against its threshold, logged vs replayed landed, and
-    the transitions, into the binary file object ``fh`` (matplotlib Agg, imported lazily)."""
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ModuleNotFoundError as exc:
-        raise FwlandError(
-            'replay.png needs matplotlib: pip install "fwland[plot]" (or pass --no-plot)'
-        ) from exc
-    out, prof = res.output, res.profile
-    t = np.asarray(out.t_s)
-    panels = _panels(res)
-    fig, axes = plt.subplots(len(panels) + 1, 1, sharex=True, figsize=(10, 2 * len(panels) + 2))
-    for ax, (label, y, thr, pname, raw) in zip(axes, panels, strict=False):
-        ax.plot(t, raw, lw=0.6, color="0.7", label="held input")
-        ax.plot(t, y, lw=1, label=label.split()[0])
-        ax.axhline(thr, color="r", ls="--", lw=1, label=f"{pname} {thr:g}")
-        ax.set_ylabel(label)
-        ax.legend(loc="upper left", fontsize=7)
-    ax = axes[-1]
-    ax.step(t, res.logged_landed + 0.04, where="post", label="logged landed", color="k")
-    ax.step(t, np.asarray(out.landed, float), where="post", label="replay landed", color="C1")
-    ax.step(t, np.asarray(out.armed, float) * 0.5, where="post", label="armed (x0.5)", color="g")
-    ax.set_ylabel("state")
-    ax.set_xlabel(f"time since log start [s] ({prof.name}, {prof.rate_hz:g} Hz)")
-    ax.legend(loc="center left", fontsize=7)
-    for mt in res.matches:
-        for x, ls in ((mt.logged_s, ":"), (mt.replay_s, "-")):
-            if x is not None:
-                for a in axes:
-                    a.axvline(x, color="0.4", ls=ls, lw=0.8)
-    name = Path(res.log.meta.path).name
-    axes[0].set_title(f"{name}: replay vs log (dotted: logged, solid: replay transitions)")
-    fig.tight_layout()
-    fig.savefig(fh, format="png", dpi=90)
-    plt.close(fig)
-
-
-def _panels(res: ReplayResult) -> list[tuple[str, Any, float, str, Any]]:
-    """(label, filtered, threshold, parameter, held input) per filter panel."""
-    out, ps, prof, inp = res.output, res.params, res.profile, res.inputs
-    vxy = np.hypot(inp.vx_m_s, inp.vy_m_s)
-    axy = np.hypot(inp.ax_m_s2, inp.ay_m_s2)
-    panels = [
-        ("F_as [m/s]", out.f_airspeed_m_s, ps["LNDFW_AIRSPD_MAX"], "LNDFW_AIRSPD_MAX",
-         inp.airspeed_m_s),
-        ("F_xy [m/s]", out.f_vxy_m_s, ps["LNDFW_VEL_XY_MAX"], "LNDFW_VEL_XY_MAX", vxy),
-        ("F_z [m/s]", out.f_vz_m_s, ps["LNDFW_VEL_Z_MAX"], "LNDFW_VEL_Z_MAX", np.abs(inp.vz_m_s)),
-        ("F_acc [m/s²]", out.f_accel_m_s2, ps[prof.accel_param], prof.accel_param, axy),
-    ]  # fmt: skip
-    if prof.rotation_check:
-        thr = math.radians(ps["LNDFW_ROT_MAX"])
-        rot = np.sqrt(inp.wx_rad_s**2 + inp.wy_rad_s**2 + inp.wz_rad_s**2)
-        panels.append(("F_rot [rad/s]", out.f_rot_rad_s, thr, "LNDFW_ROT_MAX", rot))
-    return panels

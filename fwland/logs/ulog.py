@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import hold
 from fwland.core.errors import FwlandError, InputFileError
 from fwland.detector.inputs import DetectorInputs
 
@@ -198,24 +199,11 @@ def cycle_clock(topics: LogTopics, rate_hz: float) -> FloatArray:
     return np.round(anchor + np.arange(k0, k1 + 1) / rate_hz, 6)
 
 
-def hold(t_cycle_s: FloatArray, t_sample_s: FloatArray) -> tuple[npt.NDArray[np.intp], FloatArray]:
-    """Zero-order hold: index of the last sample at or before each cycle, and its age in s.
-
-    Returns ``(idx, age_s)``, both (n,). Before the first sample idx is -1 and age is inf.
-    """
-    idx = np.searchsorted(t_sample_s, t_cycle_s, side="right") - 1
-    age = np.where(idx >= 0, t_cycle_s - t_sample_s[np.clip(idx, 0, None)], np.inf)
-    return idx, age
-
-
 def held(topic: Topic, t_cycle_s: FloatArray, fill: float = np.nan) -> dict[str, FloatArray]:
     """Each field of ``topic`` held at ``t_cycle_s`` (``fill`` before the first sample), plus
     ``age_s``: the smallest real age consistent with the logging interval (module docstring)."""
-    idx, age = hold(t_cycle_s, topic.t_s)
-    ok = idx >= 0
-    out = {
-        name: np.where(ok, arr[np.clip(idx, 0, None)], fill) for name, arr in topic.values.items()
-    }
+    out = {name: hold(topic.t_s, arr, t_cycle_s, fill) for name, arr in topic.values.items()}
+    age = t_cycle_s - hold(topic.t_s, topic.t_s, t_cycle_s, -np.inf)  # inf before the first
     out["age_s"] = np.maximum(age - topic.interval_s, 0.0)
     return out
 

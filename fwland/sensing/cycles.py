@@ -9,11 +9,10 @@ cycle.
   (``lpos_age_s`` 0).
 - ``armed`` is the scenario's. ``launch_waiting`` comes from
   :func:`fwland.detector.launch.launch_waiting` (SPEC 4: norm of the trace's kinematic NED
-  acceleration, active while armed and in auto takeoff) when
-  ``trace.meta["launch_detection_on"]`` is true (then FW_LAUN_DETCN_ON = 1 whatever ``params``
-  says: the flown scenario decides) and the profile has the launch clamp. ``runway_clamp`` is
-  False.
-- ``trace.meta`` flag ``airspeed_sensor_failed`` (loiter draws) forces the ``no_sensor`` fault.
+  acceleration, active while armed) when ``trace.launch_detection_on`` (an auto takeoff with
+  FW_LAUN_DETCN_ON = 1, whatever ``params`` says: the flown scenario decides) and the profile
+  has the launch clamp. ``runway_clamp`` is False.
+- ``trace.airspeed_sensor_failed`` (loiter draws) forces the ``no_sensor`` fault.
 """
 
 from __future__ import annotations
@@ -21,15 +20,18 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import hold, hold_index
 from fwland.core.errors import FwlandError
+from fwland.core.params import ParamSet, make_params
 from fwland.core.profiles import get_profile
 from fwland.core.trace import Trace
 from fwland.detector.inputs import DetectorInputs
+from fwland.detector.launch import launch_waiting
+from fwland.sensing.config import SensorConfig
 from fwland.sensing.estimation import (
     AIRSPEED_PATHS,
     WINDOW_S,
@@ -41,23 +43,20 @@ from fwland.sensing.estimation import (
 from fwland.sensing.sensors import (
     G_M_S2,
     ImuSamples,
-    SensorConfig,
-    meta_flag,
     simulate_imu,
     simulate_pitot,
     simulate_velocity,
 )
 
-if TYPE_CHECKING:
-    from fwland.core.params import ParamSet
-
 FloatArray = npt.NDArray[np.float64]
-_EPS_S = 1e-9
+#: Cycle, sample and publication clocks are sums of steps: a sample this close after a cycle
+#: counts as at it (the zero-order hold of :func:`fwland.core.arrays.hold`).
+CLOCK_TOLERANCE_S = 1e-9
 
 
 def effective_sensor(trace: Trace, sensor: SensorConfig) -> SensorConfig:
     """``sensor``, with the ``no_sensor`` fault when the trace says the sensor failed."""
-    if meta_flag(trace.meta, "airspeed_sensor_failed") and sensor.fault != "no_sensor":
+    if trace.airspeed_sensor_failed and sensor.fault != "no_sensor":
         return dataclasses.replace(sensor, fault="no_sensor")
     return sensor
 
@@ -67,21 +66,6 @@ def cycle_times(trace: Trace, rate_hz: float) -> FloatArray:
     t0, t1 = float(trace.t_s[0]), float(trace.t_s[-1])
     n = math.floor((t1 - t0) * rate_hz + 1e-9) + 1
     return t0 + np.arange(n) / rate_hz
-
-
-def hold_index(t_src_s: FloatArray, t_s: FloatArray) -> npt.NDArray[np.intp]:
-    """Index of the last source sample at or before each time (-1 before the first)."""
-    return np.searchsorted(t_src_s, np.asarray(t_s) + _EPS_S, side="right") - 1
-
-
-def hold(
-    t_src_s: FloatArray, values: npt.NDArray[np.generic], t_s: FloatArray, before: float | bool
-) -> npt.NDArray[np.generic]:
-    """Zero-order hold of ``values`` at ``t_s``; ``before`` where no sample exists yet."""
-    idx = hold_index(t_src_s, t_s)
-    if values.size == 0:
-        return np.full(np.shape(t_s), before)
-    return np.where(idx >= 0, values[np.maximum(idx, 0)], before)
 
 
 def longitudinal_accel(trace: Trace, imu: ImuSamples) -> FloatArray:
@@ -141,20 +125,15 @@ def _launch_waiting(
     profile: str,
     params: ParamSet | None,
 ) -> npt.NDArray[np.bool_]:
-    if not (meta_flag(trace.meta, "launch_detection_on") and get_profile(profile).launch_clamp):
+    if not (trace.launch_detection_on and get_profile(profile).launch_clamp):
         return np.zeros(t_s.size, dtype=bool)
-    from fwland.core.params import make_params
-    from fwland.detector.launch import launch_waiting
-
     # The flown scenario decides FW_LAUN_DETCN_ON; the other FW_LAUN_* come from ``params``.
     ps = (params if params is not None else make_params(profile)).with_values(
         {"FW_LAUN_DETCN_ON": 1.0}
     )
     acc = np.sqrt(trace.a_north_m_s2**2 + trace.a_east_m_s2**2 + trace.a_down_m_s2**2)
-    acc_c = np.asarray(hold(trace.t_s, acc, t_s, 0.0), dtype=np.float64)
-    auto_takeoff = trace.meta.get("auto_takeoff", True)
-    active = armed & bool(auto_takeoff)
-    return np.asarray(launch_waiting(t_s, acc_c, active, ps), dtype=bool)
+    acc_c = hold(trace.t_s, acc, t_s, 0.0, tolerance_s=CLOCK_TOLERANCE_S).astype(np.float64)
+    return np.asarray(launch_waiting(t_s, acc_c, armed, ps), dtype=bool)
 
 
 def build_detector_inputs(
@@ -172,7 +151,8 @@ def build_detector_inputs(
     imu = simulate_imu(trace, sensor, seed=seed)
     vel = simulate_velocity(trace, sensor, seed=seed)
     air = estimate_airspeed(trace, sensor, airspeed_path, seed=seed, imu=imu)
-    idx = np.maximum(hold_index(trace.t_s, t), 0)  # the first cycle is the first trace sample
+    # the first cycle is the first trace sample
+    idx = np.maximum(hold_index(trace.t_s, t, tolerance_s=CLOCK_TOLERANCE_S), 0)
     armed = np.asarray(trace.armed[idx], dtype=bool)
     no_pub = math.nan if sensor.fault == "no_sensor" else 0.0  # PX4's zero-initialised topic
     cols = {
@@ -183,8 +163,8 @@ def build_detector_inputs(
         "vz_m_s": vel.v_down_m_s[idx],
         "v_xy_valid": vel.v_xy_valid[idx],
         "lpos_age_s": np.zeros(t.size),
-        "airspeed_m_s": hold(air.t_s, air.tas_m_s, t, no_pub),
-        "airspeed_valid": hold(air.t_s, air.valid, t, False),
+        "airspeed_m_s": hold(air.t_s, air.tas_m_s, t, no_pub, tolerance_s=CLOCK_TOLERANCE_S),
+        "airspeed_valid": hold(air.t_s, air.valid, t, False, tolerance_s=CLOCK_TOLERANCE_S),
         "ax_m_s2": imu.f_x_m_s2[idx],
         "ay_m_s2": imu.f_y_m_s2[idx],
         "az_m_s2": imu.f_z_m_s2[idx],

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import hold_index
 from fwland.sensing.sensors import PitotSamples
 
 FloatArray = npt.NDArray[np.float64]
@@ -128,7 +129,7 @@ def publish(w: Windows, value_m_s: FloatArray, t0_s: float, t1_s: float) -> Airs
     """10 Hz selector: latest window value, valid when finite and the newest sample <= 1 s old."""
     j = math.floor((t1_s - t0_s) / SELECTOR_PERIOD_S + 1e-9)
     t_pub = np.asarray(t0_s + SELECTOR_PERIOD_S * (np.arange(j) + 1.0), dtype=np.float64)
-    idx = np.searchsorted(w.t_end_s, t_pub + _EPS_S, side="right") - 1
+    idx = hold_index(w.t_end_s, t_pub, tolerance_s=_EPS_S)
     safe = np.maximum(idx, 0)
     val = np.where(idx >= 0, value_m_s[safe] if value_m_s.size else np.nan, np.nan)
     last = np.where(idx >= 0, w.last_sample_t_s[safe] if value_m_s.size else np.nan, np.nan)

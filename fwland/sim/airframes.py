@@ -39,6 +39,7 @@ JSBSim interface shared by all three models (property names C writes/reads):
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,6 +51,21 @@ AIRCRAFT_DIR_ENV = "FWLAND_AIRCRAFT_DIR"
 
 #: Newtons per pound-force (JSBSim external forces are in lbf).
 N_PER_LBF = 4.4482216152605
+
+
+@dataclass(frozen=True)
+class LinearAero:
+    """The model's linear aerodynamics (SPEC 12, as in ``aircraft/<name>/<name>.xml``), per rad:
+    lift ``C_L = cl0 + cla alpha + clde de``, pitch moment ``C_m = cm0 + cma alpha + cmde de``,
+    with ``de`` the elevator (elevon) deflection; used for trim guesses (the pilot's start)."""
+
+    cl0: float
+    cla: float
+    clde: float
+    cm0: float
+    cma: float
+    cmde: float
+
 
 HAND_SCENARIOS: tuple[str, ...] = ("approach", "hand_launch", "loiter", "ground_wind")
 RUNWAY_SCENARIOS: tuple[str, ...] = ("approach", "loiter", "ground_wind")
@@ -64,7 +80,8 @@ class Airframe:
     ``approach_speed_m_s`` and ``glide_slope_deg`` are the nominal approach;
     ``max_touchdown_pitch_deg`` is the pitch above which the tail contact strikes first;
     ``sliding_mu_model`` is the sliding coefficient written in the XML (the per-run factor is
-    ``mu_drawn / sliding_mu_model``); ``physics_dt_s`` is the recommended JSBSim step.
+    ``mu_drawn / sliding_mu_model``); ``physics_dt_s`` is the recommended JSBSim step; ``aero``
+    the model's linear aerodynamics.
     """
 
     name: str
@@ -98,6 +115,12 @@ class Airframe:
     sliding_mu_model: float
     static_mu_model: float
     physics_dt_s: float
+    aero: LinearAero
+
+    @property
+    def max_deflection_rad(self) -> float:
+        """Elevon (or elevator) travel in rad, the command scale of ``fcs/elevator-cmd-norm``."""
+        return math.radians(self.max_deflection_deg)
 
     @property
     def weight_n(self) -> float:
@@ -166,6 +189,7 @@ AIRFRAMES: dict[str, Airframe] = {
         sliding_mu_model=0.35,
         static_mu_model=0.5,
         physics_dt_s=1.0 / 400.0,
+        aero=LinearAero(cl0=0.0867, cla=4.020, clde=0.2781, cm0=0.02275, cma=-0.4629, cmde=-0.2292),
     ),
     "zagi": Airframe(
         name="zagi",
@@ -199,6 +223,14 @@ AIRFRAMES: dict[str, Airframe] = {
         sliding_mu_model=0.35,
         static_mu_model=0.5,
         physics_dt_s=1.0 / 400.0,
+        aero=LinearAero(
+            cl0=0.09167,
+            cla=3.5016,
+            clde=0.2724,
+            cm0=0.02,  # the model's reflex value (aircraft/zagi header), not the published -0.023
+            cma=-0.5675,
+            cmde=-0.3254,
+        ),
     ),
     "aerosonde": Airframe(
         name="aerosonde",
@@ -232,6 +264,7 @@ AIRFRAMES: dict[str, Airframe] = {
         sliding_mu_model=0.5,
         static_mu_model=0.8,
         physics_dt_s=1.0 / 400.0,
+        aero=LinearAero(cl0=0.23, cla=5.61, clde=0.13, cm0=0.0135, cma=-2.74, cmde=-0.99),
     ),
 }
 

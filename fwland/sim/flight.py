@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,10 +30,14 @@ from fwland.core.errors import FwlandError
 from fwland.core.profiles import DEFAULT_PROFILE, get_profile
 from fwland.core.trace import Trace
 from fwland.detector.inputs import DetectorInputs
-from fwland.sensing.sensors import SensorConfig
-from fwland.sim.scenarios import ScenarioDraw, draw_scenario
-
-FLOAT_FORMAT = "%.6f"
+from fwland.io.csvformat import BOOL_INT, FIXED_6
+from fwland.io.cyclecsv import write_inputs_csv
+from fwland.io.jsonsafe import json_safe
+from fwland.sensing.config import SensorConfig
+from fwland.sensing.cycles import airspeed_signals, build_detector_inputs, check_airspeed_path
+from fwland.sim.draws import ScenarioDraw
+from fwland.sim.plot import plot_flight
+from fwland.sim.scenarios import draw_scenario
 
 
 @dataclass(frozen=True)
@@ -47,23 +50,11 @@ class Flight:
     inputs: DetectorInputs | None = None
 
 
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if isinstance(x, dict | Mapping):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.generic):
-        return _jsonable(x.item())
-    return x
-
-
 def write_trace_csv(trace: Trace, path: str | Path) -> Path:
     """Write all trace columns to ``path`` (see the module docstring for the format)."""
     cols = trace.columns()
     header = ",".join(cols)
-    fmts = ["%d" if a.dtype == np.bool_ else FLOAT_FORMAT for a in cols.values()]
+    fmts = [BOOL_INT if a.dtype == np.bool_ else FIXED_6 for a in cols.values()]
     data = np.column_stack([a.astype(np.float64) for a in cols.values()])
     out = Path(path)
     np.savetxt(out, data, fmt=fmts, delimiter=",", header=header, comments="")
@@ -71,19 +62,24 @@ def write_trace_csv(trace: Trace, path: str | Path) -> Path:
 
 
 def events_dict(trace: Trace) -> dict[str, Any]:
-    """The content of ``events.json`` (JSON-safe: nan -> None)."""
+    """The content of ``events.json`` (JSON-safe: nan -> None): the run key, the events, the
+    draw values and the flight's facts (``meta`` with the run key and the typed flags)."""
+    k = trace.key
+    key = {"airframe": k.airframe, "scenario": k.scenario, "seed": k.seed}
+    key["draw_index"] = k.draw_index
     m = trace.meta
-    return _jsonable(
+    flags = {
+        "launch_detection_on": trace.launch_detection_on,
+        "airspeed_sensor_failed": trace.airspeed_sensor_failed,
+    }
+    return json_safe(
         {
-            "airframe": m.get("airframe"),
-            "scenario": m.get("scenario"),
-            "seed": m.get("seed"),
-            "draw_index": m.get("draw_index"),
+            **key,
             "jsbsim_version": m.get("jsbsim_version"),
             "events": trace.events(),
             "failed_launch": trace.failed_launch,
             "draw": m.get("draw", {}),
-            "meta": {k: v for k, v in m.items() if k != "draw"},
+            "meta": {**key, **flags, **{k: v for k, v in m.items() if k != "draw"}},
         }
     )
 
@@ -115,8 +111,6 @@ def fly_to_dir(
 
     Bad airframe/scenario/seed/path/profile raise :class:`FwlandError` before anything is written.
     """
-    from fwland.sensing.cycles import airspeed_signals, build_detector_inputs, check_airspeed_path
-
     if seed < 0:
         raise FwlandError(f"--seed must be >= 0, got {seed}")
     sensor = sensor if sensor is not None else SensorConfig()
@@ -134,8 +128,6 @@ def fly_to_dir(
         "trace.csv": write_trace_csv(trace, out / "trace.csv"),
         "events.json": write_events_json(trace, out / "events.json"),
     }
-    from fwland.io.cyclecsv import write_inputs_csv
-
     inputs = build_detector_inputs(
         trace, sensor=sensor, airspeed_path=airspeed_path, profile=profile, seed=seed
     )
@@ -145,11 +137,9 @@ def fly_to_dir(
     side: dict[str, Any] = {"sensor": dataclasses.asdict(sensor), "airspeed_path": airspeed_path}
     side.update(profile=profile, seed=seed)
     files["detector_inputs.json"].write_text(
-        json.dumps(_jsonable(side), indent=2, sort_keys=True) + "\n"
+        json.dumps(json_safe(side), indent=2, sort_keys=True) + "\n"
     )
     if plot:
-        from fwland.sim.plot import plot_flight
-
         sig = airspeed_signals(trace, sensor, seed=seed)
         est = {
             "measured airspeed (px4 path)": (sig.measured.t_s, sig.measured.tas_m_s),

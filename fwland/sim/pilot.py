@@ -28,6 +28,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from fwland.sim.airframes import Airframe
+
 G_M_S2 = 9.80665
 DEG = math.pi / 180.0
 #: The flare starts at the airframe's flare height or this many seconds of sink above the
@@ -39,7 +41,8 @@ VA_DOT_TAU_S = 1.0
 
 @dataclass(frozen=True)
 class Gains:
-    """Per-airframe loop gains and trim guesses (normalised surface commands -1..1)."""
+    """Per-airframe loop gains and trim guesses (normalised surface commands -1..1); the
+    airframe's aerodynamics are in :class:`fwland.sim.airframes.LinearAero`."""
 
     kp_pitch: float = 2.0  # elevator per rad of pitch error (sign handled in code)
     kd_pitch: float = 0.3  # per rad/s of q
@@ -58,15 +61,6 @@ class Gains:
     trim_pitch_rad: float = 2.0 * DEG
     trim_elevator: float = 0.0
     trim_throttle: float = 0.3
-    # Linear aero facts (SPEC 12, as in the models) for trim guesses: C_L0, C_La, C_m0, C_ma,
-    # C_mde (per rad) and the elevator travel (rad per unit command).
-    cl0: float = 0.0867
-    cla: float = 4.020
-    clde: float = 0.2781
-    cm0: float = 0.02275
-    cma: float = -0.4629
-    cmde: float = -0.2292
-    de_max_rad: float = 30.0 * DEG
     k_yaw_damper: float = 0.2
     kp_flare: float = 0.3  # rad pitch per m/s sink error in the flare
     ground_elevator: float = 0.0  # elevator on the ground (+ = nose down)
@@ -80,12 +74,6 @@ GAINS: dict[str, Gains] = {
         ki_pitch=3.0,
         kd_pitch=0.5,
         alpha_max_rad=10.5 * DEG,
-        cl0=0.09167,
-        cla=3.5016,
-        clde=0.2724,
-        cm0=0.02,  # the model's reflex value (aircraft/zagi header), not the published -0.023
-        cma=-0.5675,
-        cmde=-0.3254,
     ),
     "aerosonde": Gains(
         kp_pitch=3.0,
@@ -95,33 +83,31 @@ GAINS: dict[str, Gains] = {
         ki_speed=0.04,
         ground_elevator=0.3,
         alpha_max_rad=10.0 * DEG,
-        cl0=0.23,
-        cla=5.61,
-        clde=0.13,
-        cm0=0.0135,
-        cma=-2.74,
-        cmde=-0.99,
     ),
 }
 
 
-def trim_guess(g: Gains, mass_kg: float, va_m_s: float, area_m2: float) -> tuple[float, float]:
-    """Level-flight alpha (rad) and elevator command at ``va_m_s`` from the linear aero facts."""
+def trim_guess(
+    af: Airframe, g: Gains, mass_kg: float, va_m_s: float, area_m2: float
+) -> tuple[float, float]:
+    """Level-flight alpha (rad) and elevator command at ``va_m_s`` from the airframe's linear
+    aerodynamics (alpha clipped to the pilot's ``alpha_max_rad``)."""
+    a = af.aero
     q_s = 0.5 * 1.225 * va_m_s * va_m_s * area_m2
     cl = mass_kg * G_M_S2 / q_s
     # C_L0 + C_La a + C_Lde de = C_L and C_m0 + C_ma a + C_mde de = 0, solved for (a, de)
-    det = g.cla * g.cmde - g.clde * g.cma
-    alpha = ((cl - g.cl0) * g.cmde + g.clde * g.cm0) / det
-    alpha = _clip(alpha, -2.0 * DEG, g.alpha_max_rad)
-    de = -(g.cm0 + g.cma * alpha) / g.cmde
-    return alpha, _clip(de / g.de_max_rad, -0.9, 0.9)
+    det = a.cla * a.cmde - a.clde * a.cma
+    alpha = ((cl - a.cl0) * a.cmde + a.clde * a.cm0) / det
+    alpha = clip(alpha, -2.0 * DEG, g.alpha_max_rad)
+    de = -(a.cm0 + a.cma * alpha) / a.cmde
+    return alpha, clip(de / af.max_deflection_rad, -0.9, 0.9)
 
 
-def _clip(x: float, lo: float, hi: float) -> float:
+def clip(x: float, lo: float, hi: float) -> float:
     return lo if x < lo else hi if x > hi else x
 
 
-def _wrap(a: float) -> float:
+def wrap(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
@@ -168,21 +154,21 @@ class Pilot:
         """Elevator for a pitch reference (trailing edge down = nose down = +)."""
         g = self.g
         err = theta_ref - theta
-        self._pitch_i = _clip(self._pitch_i - g.ki_pitch * err * self.dt, -0.95, 0.95)
-        self.elevator = _clip(self._pitch_i - g.kp_pitch * err + g.kd_pitch * q, -1.0, 1.0)
+        self._pitch_i = clip(self._pitch_i - g.ki_pitch * err * self.dt, -0.95, 0.95)
+        self.elevator = clip(self._pitch_i - g.kp_pitch * err + g.kd_pitch * q, -1.0, 1.0)
 
     def roll_to(self, phi_ref: float, phi: float, p: float, r: float) -> None:
         """Aileron for a bank reference, plus a yaw damper on the rudder."""
         g = self.g
-        self.aileron = _clip(g.kp_roll * (phi_ref - phi) - g.kd_roll * p, -1.0, 1.0)
-        self.rudder = _clip(g.k_yaw_damper * r, -1.0, 1.0)
+        self.aileron = clip(g.kp_roll * (phi_ref - phi) - g.kd_roll * p, -1.0, 1.0)
+        self.rudder = clip(g.k_yaw_damper * r, -1.0, 1.0)
 
     def speed_to(self, va_ref: float, va: float, thr_max: float = 1.0) -> None:
         """Throttle PI on true airspeed."""
         g = self.g
         err = va_ref - va
-        self._speed_i = _clip(self._speed_i + g.ki_speed * err * self.dt, 0.0, thr_max)
-        self.throttle = _clip(self._speed_i + g.kp_speed * err, 0.0, thr_max)
+        self._speed_i = clip(self._speed_i + g.ki_speed * err * self.dt, 0.0, thr_max)
+        self.throttle = clip(self._speed_i + g.kp_speed * err, 0.0, thr_max)
 
     def climb_to(
         self, vd_ref: float, vd: float, lo: float, hi: float, va: float = math.inf
@@ -196,8 +182,8 @@ class Pilot:
         slow = self.va_min_m_s - va
         if slow > 0.0:
             err = min(err, 0.0) - 0.5 * slow
-        self._vz_i = _clip(self._vz_i + g.ki_vz * err * self.dt, lo, hi)
-        return _clip(self._vz_i + g.k_vz * err, lo, hi)
+        self._vz_i = clip(self._vz_i + g.ki_vz * err * self.dt, lo, hi)
+        return clip(self._vz_i + g.k_vz * err, lo, hi)
 
     def tecs(self, vd_ref: float, va_ref: float, s: State, thr_max: float = 1.0) -> float:
         """Total-energy control: throttle on the energy rate, pitch on the energy balance.
@@ -210,16 +196,16 @@ class Pilot:
         self._va_prev = s.va
         self._va_dot += (dva - self._va_dot) * min(self.dt / VA_DOT_TAU_S, 1.0)
         e_h = s.vd - vd_ref  # climb-rate error (m/s, + = climb more)
-        va_dot_ref = _clip(0.5 * (va_ref - s.va), -1.5, 1.5)
+        va_dot_ref = clip(0.5 * (va_ref - s.va), -1.5, 1.5)
         e_v = max(s.va, 3.0) / G_M_S2 * (va_dot_ref - self._va_dot)
         w_h = 1.0 if s.va > self.va_min_m_s else 0.0
         ste = e_h + e_v
         seb = w_h * e_h - e_v
-        self._speed_i = _clip(self._speed_i + g.ki_speed * ste * self.dt, 0.0, thr_max)
-        self.throttle = _clip(self._speed_i + g.kp_speed * ste, 0.0, thr_max)
+        self._speed_i = clip(self._speed_i + g.ki_speed * ste * self.dt, 0.0, thr_max)
+        self.throttle = clip(self._speed_i + g.kp_speed * ste, 0.0, thr_max)
         k = 1.0 / max(s.va, 3.0)
-        self._vz_i = _clip(self._vz_i + g.ki_vz * seb * k * self.dt * 10.0, -0.3, 0.3)
-        theta_ref = _clip(self._vz_i + g.k_vz * 10.0 * seb * k, -15.0 * DEG, 15.0 * DEG)
+        self._vz_i = clip(self._vz_i + g.ki_vz * seb * k * self.dt * 10.0, -0.3, 0.3)
+        theta_ref = clip(self._vz_i + g.k_vz * 10.0 * seb * k, -15.0 * DEG, 15.0 * DEG)
         return min(theta_ref, self.pitch_ceiling(s))
 
     def pitch_ceiling(self, s: State) -> float:
@@ -231,7 +217,7 @@ class Pilot:
         """Bank reference for a ground course (rad), limited to ``max_bank_rad``."""
         chi = math.atan2(ve, vn)
         b = self.g.max_bank_rad
-        return _clip(self.g.k_course * _wrap(chi_ref - chi), -b, b)
+        return clip(self.g.k_course * wrap(chi_ref - chi), -b, b)
 
     def ground(self, wheels: bool) -> None:
         """On the ground: motor off, wings level surfaces neutral, brakes for wheels."""
@@ -274,289 +260,3 @@ class State:
         self.phi = self.theta = self.psi = self.p = self.q = self.r = 0.0
         self.alpha = 0.0
         self.on_ground = False
-
-
-class ApproachPilot(Pilot):
-    """Glide path to a touchdown point at the origin along ``course_rad``, flare, rollout."""
-
-    def __init__(
-        self,
-        gains: Gains,
-        dt_s: float,
-        *,
-        course_rad: float,
-        glide_slope_rad: float,
-        approach_speed_m_s: float,
-        flare_height_m: float,
-        touchdown_sink_m_s: float,
-        pitch_limits_rad: tuple[float, float],
-        wheels: bool,
-    ) -> None:
-        super().__init__(gains, dt_s)
-        self.course = course_rad
-        self.cos_c, self.sin_c = math.cos(course_rad), math.sin(course_rad)
-        self.tan_gs = math.tan(glide_slope_rad)
-        self.va_ref = approach_speed_m_s
-        self.flare_h = flare_height_m
-        self.td_sink = touchdown_sink_m_s
-        self.pitch_lo, self.pitch_hi = pitch_limits_rad
-        self.wheels = wheels
-        self.phase = "glide"
-        self._vd_flare0 = 0.0
-        self._h_flare0 = flare_height_m
-        self._thr_flare0 = 0.0
-
-    def update(self, s: State) -> None:
-        if s.on_ground or self.phase == "ground":
-            self.phase = "ground"
-            self.ground(self.wheels)
-            return
-        along = s.north_m * self.cos_c + s.east_m * self.sin_c
-        cross = -s.north_m * self.sin_c + s.east_m * self.cos_c
-        gs = math.hypot(s.vn, s.ve)
-        chi_ref = self.course - _clip(self.g.k_track * cross, -0.5, 0.5)
-        if self.phase == "glide" and s.h_lc_m < max(self.flare_h, FLARE_TIME_S * s.vd):
-            self.phase = "flare"
-            self._vd_flare0 = max(s.vd, self.td_sink)
-            self._h_flare0 = max(s.h_lc_m, 0.1)
-            self._thr_flare0 = self.throttle
-        if self.phase == "glide":
-            h_ref = max(-along * self.tan_gs, 0.0)
-            vd_ref = gs * self.tan_gs - self.g.k_h * (h_ref - s.h_m)
-            theta_ref = self.tecs(vd_ref, self.va_ref, s)
-            phi_ref = self.bank_for_course(chi_ref, s.vn, s.ve)
-        else:
-            frac = _clip(s.h_lc_m / self._h_flare0, 0.0, 1.0)
-            vd_ref = self.td_sink + (self._vd_flare0 - self.td_sink) * frac
-            err = s.vd - vd_ref
-            self._vz_i = _clip(
-                self._vz_i + self.g.kp_flare * err * self.dt * 4.0, self.pitch_lo, self.pitch_hi
-            )
-            theta_ref = _clip(self._vz_i + self.g.kp_flare * err, self.pitch_lo, self.pitch_hi)
-            # alpha protection: never pitch the wing into the stall to arrest the sink
-            theta_ref = min(theta_ref, self.pitch_ceiling(s))
-            self.throttle = self._thr_flare0 * frac * frac  # fade out by touchdown
-            phi_ref = 0.0
-        self.pitch_to(theta_ref, s.theta, s.q)
-        self.roll_to(phi_ref, s.phi, s.p, s.r)
-
-
-@dataclass(frozen=True)
-class Throw:
-    """Hand-launch plan (SI; times from the trace start)."""
-
-    mass_kg: float
-    heading_rad: float
-    t_throw_s: float
-    throw_duration_s: float
-    throw_accel_m_s2: float
-    t_motor_s: float
-    handling_mode: str
-    intensity: float
-    runup_speed_m_s: float
-    release_pitch_rad: float
-    stall_speed_m_s: float
-    cruise_speed_m_s: float
-    safe_height_m: float
-    max_throttle: float
-    inertia_kg_m2: tuple[float, float, float]  # Jx, Jy, Jz (for the hand's torque)
-    wing_area_m2: float = 0.0  # for the elevator trim guess at release (0: no guess)
-
-
-class HandLaunchPilot(Pilot):
-    """Held in a hand, thrown along the body, then full-throttle climb and level flight."""
-
-    #: Hand PD (per s^2, per s): about 2 Hz, damping 0.9, stiff enough to carry the airframe.
-    KP_HAND = (2.0 * math.pi * 2.0) ** 2
-    KD_HAND = 2.0 * 0.9 * 2.0 * math.pi * 2.0
-    #: Wrist PD on attitude (per s^2, per s): about 3 Hz, damping 0.9.
-    KP_WRIST = (2.0 * math.pi * 3.0) ** 2
-    KD_WRIST = 2.0 * 0.9 * 2.0 * math.pi * 3.0
-
-    def __init__(self, gains: Gains, dt_s: float, plan: Throw, h0_m: float) -> None:
-        super().__init__(gains, dt_s)
-        self.plan = plan
-        self.h0 = h0_m
-        self.phase = "held"
-        self.held = True
-        self.released = False
-        self.failed = False
-        self.t_throw_flown_s = math.nan  # the control steps at which the forces switched
-        self.t_release_flown_s = math.nan
-        self._walk_v = 0.0
-        self._walk_x = 0.0
-        self._cos_h, self._sin_h = math.cos(plan.heading_rad), math.sin(plan.heading_rad)
-
-    def _walk_accel(self, t: float) -> float:
-        """Forward acceleration of the thrower (m/s^2) along the heading."""
-        p = self.plan
-        if p.handling_mode == "carrying":
-            u = 0.8 + 0.7 * p.intensity
-            if 0.5 <= t < 1.5:
-                return u
-            if p.t_throw_s - 2.0 <= t < p.t_throw_s - 1.0 and self._walk_v > 0.0:
-                return -u
-        elif p.handling_mode == "run_up":
-            t_ru = 1.5
-            if p.t_throw_s - t_ru <= t < p.t_throw_s:
-                return p.runup_speed_m_s / t_ru
-        return 0.0
-
-    def _wobble(self, t: float) -> tuple[float, float, float, float, float, float, float]:
-        """Hand sway: (along, lateral, down) offsets (m), their rates and the down accel."""
-        p = self.plan
-        env = 0.5 * (1.0 - math.cos(math.pi * min(t, 1.0)))  # fade in: start at rest
-        amp = (0.02 + 0.06 * p.intensity) * env
-        w1, w2, w3 = 2.0 * math.pi * 0.4, 2.0 * math.pi * 0.55, 2.0 * math.pi * 1.8
-        if p.handling_mode == "tilting":  # raise overhead and swing sideways
-            T = max(p.t_throw_s - 1.0, 1.0)
-            rise = 0.2 + 0.5 * p.intensity
-            s = min(t / T, 1.0)
-            d = -rise * 0.5 * (1.0 - math.cos(math.pi * s))
-            vd = -rise * 0.5 * math.pi / T * math.sin(math.pi * s) if t < T else 0.0
-            ad = -rise * 0.5 * (math.pi / T) ** 2 * math.cos(math.pi * s) if t < T else 0.0
-            lat = 3.0 * amp * math.sin(w1 * t)
-            return 0.0, lat, d, 0.0, 3.0 * amp * w1 * math.cos(w1 * t), vd, ad
-        bob = amp * 0.5 if p.handling_mode in ("carrying", "run_up") else amp * 0.1
-        along = amp * math.sin(w1 * t)
-        lat = amp * math.sin(w2 * t)
-        d = bob * math.sin(w3 * t)
-        return (
-            along,
-            lat,
-            d,
-            amp * w1 * math.cos(w1 * t),
-            amp * w2 * math.cos(w2 * t),
-            bob * w3 * math.cos(w3 * t),
-            -bob * w3 * w3 * math.sin(w3 * t),
-        )
-
-    def _hand(self, s: State) -> None:
-        """Hand force (NED, N) tracking the hand trajectory, weight included."""
-        t = s.t_s
-        a_walk = self._walk_accel(t)
-        self._walk_v = max(self._walk_v + a_walk * self.dt, 0.0)
-        self._walk_x += self._walk_v * self.dt
-        al, la, d, val, vla, vd, ad = self._wobble(t)
-        c, sn = self._cos_h, self._sin_h
-        x = self._walk_x + al
-        vx = self._walk_v + val
-        pn, pe = x * c - la * sn, x * sn + la * c
-        vn, ve = vx * c - vla * sn, vx * sn + vla * c
-        kp, kd, m = self.KP_HAND, self.KD_HAND, self.plan.mass_kg
-        fn = m * (a_walk * c + kp * (pn - s.north_m) + kd * (vn - s.vn))
-        fe = m * (a_walk * sn + kp * (pe - s.east_m) + kd * (ve - s.ve))
-        fd = m * (ad + kp * ((-self.h0 + d) - (-s.h_m)) + kd * (vd - s.vd) - G_M_S2)
-        self.hold_n = (fn, fe, fd)
-
-    def _wrist(self, s: State, tilt: bool) -> None:
-        """Hand torque (body, N m) holding the attitude reference (tilting while ``tilt``)."""
-        p = self.plan
-        t = s.t_s
-        fade = _clip((p.t_throw_s - 1.0 - t) / 1.0, 0.0, 1.0) if tilt else 0.0
-        wob = 2.0 * DEG * p.intensity * math.sin(2.0 * math.pi * 0.7 * t)
-        roll_ref = wob
-        pitch_ref = p.release_pitch_rad
-        if p.handling_mode == "tilting" and fade > 0.0:
-            roll_ref += 25.0 * DEG * p.intensity * math.sin(2.0 * math.pi * 0.3 * t) * fade
-            pitch_ref += 10.0 * DEG * p.intensity * math.sin(2.0 * math.pi * 0.2 * t) * fade
-        kp, kd = self.KP_WRIST, self.KD_WRIST
-        jx, jy, jz = p.inertia_kg_m2
-        self.hold_moment_nm = (
-            jx * (kp * (roll_ref - s.phi) - kd * s.p),
-            jy * (kp * (pitch_ref - s.theta) - kd * s.q),
-            jz * (kp * _wrap(p.heading_rad - s.psi) - kd * s.r),
-        )
-
-    def update(self, s: State) -> None:
-        p = self.plan
-        t = s.t_s
-        self.throttle = p.max_throttle if t >= p.t_motor_s else 0.0
-        if t < p.t_throw_s:
-            self._hand(s)
-            self._wrist(s, True)
-            return
-        if t < p.t_throw_s + p.throw_duration_s:
-            if self.phase != "throw":
-                self.t_throw_flown_s = t
-            self.phase = "throw"
-            self.hold_n = (0.0, 0.0, -p.mass_kg * G_M_S2)
-            self.throw_n = p.mass_kg * p.throw_accel_m_s2
-            self._wrist(s, False)
-            return
-        if not self.released:
-            self.released = True
-            self.t_release_flown_s = t
-            if p.wing_area_m2 > 0.0:  # start the elevator at trim for the release airspeed
-                va = max(s.va, p.stall_speed_m_s)
-                self._pitch_i = trim_guess(self.g, p.mass_kg, va, p.wing_area_m2)[1]
-            self.held = False
-            self.hold_n = (0.0, 0.0, 0.0)
-            self.hold_moment_nm = (0.0, 0.0, 0.0)
-            self.throw_n = 0.0
-            self.phase = "climb"
-        self._fly(s)
-
-    def _fly(self, s: State) -> None:
-        p = self.plan
-        if s.on_ground or self.phase == "ground":
-            self.phase = "ground"
-            self.failed = True
-            self.ground(False)
-            return
-        va_min = 1.25 * p.stall_speed_m_s
-        if self.phase == "climb":
-            theta_ref = self.g.climb_pitch_rad - 0.05 * max(va_min - s.va, 0.0)
-            theta_ref = _clip(theta_ref, -15.0 * DEG, self.g.climb_pitch_rad)
-            self._vz_i = s.theta
-            if s.h_m > p.safe_height_m:
-                self.phase = "cruise"
-        else:
-            vd_ref = _clip(-0.3 * (p.safe_height_m + 5.0 - s.h_m), -3.0, 3.0)
-            theta_ref = self.tecs(vd_ref, p.cruise_speed_m_s, s, p.max_throttle)
-        phi_ref = self.bank_for_course(p.heading_rad, s.vn, s.ve) if s.h_m > 5.0 else 0.0
-        self.pitch_to(theta_ref, s.theta, s.q)
-        self.roll_to(phi_ref, s.phi, s.p, s.r)
-
-
-class LoiterPilot(Pilot):
-    """Straight flight on ``course_rad`` at ``airspeed_m_s``, level or descending."""
-
-    def __init__(
-        self,
-        gains: Gains,
-        dt_s: float,
-        *,
-        course_rad: float,
-        airspeed_m_s: float,
-        start_height_m: float,
-        descent_rate_m_s: float,
-        floor_m: float = 15.0,
-    ) -> None:
-        super().__init__(gains, dt_s)
-        self.course = course_rad
-        self.va_ref = airspeed_m_s
-        self.h0 = start_height_m
-        self.rate = descent_rate_m_s
-        self.floor = floor_m
-        self.phase = "loiter"
-
-    def update(self, s: State) -> None:
-        h_ref = max(self.h0 - self.rate * s.t_s, self.floor)
-        vd_ff = self.rate if h_ref > self.floor else 0.0
-        vd_ref = _clip(vd_ff - 0.3 * (h_ref - s.h_m), -3.0, 5.0)
-        theta_ref = self.tecs(vd_ref, self.va_ref, s)
-        self.pitch_to(theta_ref, s.theta, s.q)
-        self.roll_to(self.bank_for_course(self.course, s.vn, s.ve), s.phi, s.p, s.r)
-
-
-class ParkedPilot(Pilot):
-    """Parked and armed: motor off, surfaces neutral, brakes set on wheels."""
-
-    def __init__(self, gains: Gains, dt_s: float, *, wheels: bool) -> None:
-        super().__init__(gains, dt_s)
-        self.wheels = wheels
-        self.phase = "parked"
-
-    def update(self, s: State) -> None:
-        self.ground(self.wheels)

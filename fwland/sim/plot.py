@@ -1,7 +1,7 @@
 """flight.png: one simulated flight at a glance (height, speeds, acceleration, truth, events).
 
-matplotlib (the ``plot`` extra) is imported lazily inside :func:`plot_flight` with the Agg
-backend, so importing this module costs nothing and needs no display.
+matplotlib (the ``plot`` extra) comes from :func:`fwland.io.plotting.pyplot` when a figure is
+drawn, so importing this module costs nothing and needs no display.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from fwland.core.trace import Trace
+from fwland.io.plotting import pyplot
 
 _EVENT_STYLE = {
     "t_throw_s": ("tab:purple", "throw"),
@@ -42,11 +43,7 @@ def plot_flight(
     as held steps (e.g. the measured and the Kalman-filtered airspeed,
     :mod:`fwland.sensing.cycles`).
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot("flight.png", " (or pass --no-plot)")
     t = trace.t_s
     fig, axes = plt.subplots(5, 1, figsize=(10, 11), sharex=True, constrained_layout=True)
     ax = axes[0]
@@ -92,9 +89,6 @@ def plot_flight(
 
 
 def _title(trace: Trace) -> str:
-    m = trace.meta
+    k = trace.key
     extra = " (failed launch)" if trace.failed_launch else ""
-    return (
-        f"{m.get('airframe', '?')} / {m.get('scenario', '?')}  seed {m.get('seed', '?')}  "
-        f"draw {m.get('draw_index', '?')}{extra}"
-    )
+    return f"{k.airframe} / {k.scenario}  seed {k.seed}  draw {k.draw_index}{extra}"

@@ -27,17 +27,28 @@ turbulence on or off (JSBSim's Milspec model, which below 1000 ft only switches 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from types import MappingProxyType
-from typing import Any
 
 import numpy as np
 
 from fwland.core import seeding
 from fwland.core.errors import FwlandError
+from fwland.core.trace import RunKey
 from fwland.sim.airframes import AIRFRAMES, Airframe, get_airframe
+from fwland.sim.draws import (
+    ApproachDraw,
+    FamilyDraw,
+    GroundWindDraw,
+    HandLaunchDraw,
+    LoiterDraw,
+    ScenarioDraw,
+    Surface,
+    Value,
+    Wind,
+    replace_values,
+)
 
 SCENARIO_NAMES: tuple[str, ...] = ("approach", "hand_launch", "loiter", "ground_wind")
 
@@ -62,39 +73,6 @@ SURFACES_BY_LANDING: dict[str, tuple[str, ...]] = {
     "wheels": ("asphalt", "short_grass"),
 }
 
-Value = float | str | bool
-
-
-@dataclass(frozen=True)
-class ScenarioDraw:
-    """One Monte Carlo draw of one scenario family for one airframe (read-only ``values``)."""
-
-    airframe: str
-    scenario: str
-    seed: int
-    draw_index: int
-    values: Mapping[str, Value] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "values", MappingProxyType(dict(self.values)))
-
-    def __getitem__(self, name: str) -> Value:
-        return self.values[name]
-
-    def f(self, name: str) -> float:
-        """A drawn value as float."""
-        return float(self.values[name])
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-serialisable form (for events.json and trace meta)."""
-        return {
-            "airframe": self.airframe,
-            "scenario": self.scenario,
-            "seed": self.seed,
-            "draw_index": self.draw_index,
-            "values": dict(self.values),
-        }
-
 
 def check_scenario(airframe: Airframe, scenario: str) -> None:
     """Raise :class:`FwlandError` if ``scenario`` is unknown or not flown by ``airframe``."""
@@ -113,46 +91,43 @@ def _u(g: np.random.Generator, lo: float, hi: float) -> float:
     return float(g.uniform(lo, hi))
 
 
-def _wind(g: np.random.Generator, max_m_s: float) -> dict[str, Value]:
+def _wind(g: np.random.Generator, max_m_s: float) -> Wind:
     speed = _u(g, 0.0, max_m_s)
-    return {
-        "wind_speed_m_s": speed,
-        "wind_from_deg": _u(g, 0.0, 360.0),
-        "gust_amplitude_m_s": _u(g, 0.0, 0.5) * speed,
-        "gust_period_s": _u(g, 2.0, 8.0),
-        "turbulence_on": bool(g.random() < 0.5),
-    }
+    return Wind(
+        wind_speed_m_s=speed,
+        wind_from_deg=_u(g, 0.0, 360.0),
+        gust_amplitude_m_s=_u(g, 0.0, 0.5) * speed,
+        gust_period_s=_u(g, 2.0, 8.0),
+        turbulence_on=bool(g.random() < 0.5),
+    )
 
 
-def _surface(g: np.random.Generator, af: Airframe) -> dict[str, Value]:
+def _surface(g: np.random.Generator, af: Airframe) -> Surface:
     names = SURFACES_BY_LANDING[af.landing]
     name = names[int(g.integers(len(names)))]
     static, sliding, rolling = SURFACES[name]
-    out: dict[str, Value] = {
-        "surface": name,
-        "mu_static": static,
-        "mu_sliding": _u(g, *sliding),
-    }
-    out["mu_rolling"] = _u(g, *rolling) if rolling is not None else math.nan
-    return out
+    mu_sliding = _u(g, *sliding)
+    mu_rolling = _u(g, *rolling) if rolling is not None else math.nan
+    return Surface(surface=name, mu_static=static, mu_sliding=mu_sliding, mu_rolling=mu_rolling)
 
 
-def _approach(g: np.random.Generator, af: Airframe) -> dict[str, Value]:
-    v: dict[str, Value] = _wind(g, 0.6 * af.stall_speed_m_s)
-    v.update(
+def _approach(g: np.random.Generator, af: Airframe) -> ApproachDraw:
+    wind = _wind(g, 0.6 * af.stall_speed_m_s)
+    return ApproachDraw(
+        wind=wind,
         crosswind_angle_deg=_u(g, -30.0, 30.0),
         approach_speed_m_s=af.approach_speed_m_s * _u(g, 0.95, 1.15),
         touchdown_sink_m_s=_u(g, 0.2, 1.0),
         start_height_m=_u(g, 20.0, 35.0),
         ground_time_s=_u(g, 8.0, 15.0),
+        surface=_surface(g, af),
     )
-    v.update(_surface(g, af))
-    return v
 
 
-def _hand_launch(g: np.random.Generator, af: Airframe) -> dict[str, Value]:
-    v: dict[str, Value] = _wind(g, 0.5 * af.stall_speed_m_s)
-    v.update(
+def _hand_launch(g: np.random.Generator, af: Airframe) -> HandLaunchDraw:
+    wind = _wind(g, 0.5 * af.stall_speed_m_s)
+    return HandLaunchDraw(
+        wind=wind,
         handling_mode=HANDLING_MODES[int(g.integers(len(HANDLING_MODES)))],
         handling_intensity=_u(g, 0.0, 1.0),
         hold_duration_s=_u(g, 3.0, 10.0),
@@ -162,19 +137,20 @@ def _hand_launch(g: np.random.Generator, af: Airframe) -> dict[str, Value]:
         launch_detection_on=bool(g.random() < 0.5),
         motor_delay_s=_u(g, 0.0, 0.3),
         flight_time_s=_u(g, 20.0, 25.0),
+        surface=_surface(g, af),
+        throw_accel_m_s2=math.nan,  # follows from the target release speed (draw_scenario)
     )
-    v.update(_surface(g, af))
-    return v
 
 
-def _loiter(g: np.random.Generator, af: Airframe) -> dict[str, Value]:
+def _loiter(g: np.random.Generator, af: Airframe) -> LoiterDraw:
     kind = LOITER_KINDS[int(g.integers(len(LOITER_KINDS)))]
-    v: dict[str, Value] = _wind(g, 0.4 * af.stall_speed_m_s)
+    wind = _wind(g, 0.4 * af.stall_speed_m_s)
     airspeed = af.stall_speed_m_s * _u(g, 1.15, 1.4)
     if kind == "headwind":
-        v["wind_speed_m_s"] = airspeed * _u(g, 0.6, 0.9)
-        v["gust_amplitude_m_s"] = _u(g, 0.0, 2.0)
-    v.update(
+        speed = airspeed * _u(g, 0.6, 0.9)
+        wind = dataclasses.replace(wind, wind_speed_m_s=speed, gust_amplitude_m_s=_u(g, 0.0, 2.0))
+    return LoiterDraw(
+        wind=wind,
         loiter_kind=kind,
         course_rel_wind_deg=0.0 if kind == "headwind" else _u(g, -180.0, 180.0),
         loiter_airspeed_m_s=airspeed,
@@ -182,26 +158,27 @@ def _loiter(g: np.random.Generator, af: Airframe) -> dict[str, Value]:
         descent_rate_m_s=_u(g, 1.0, 4.0) if kind == "descent" else 0.0,
         duration_s=_u(g, 30.0, 45.0),
         airspeed_sensor_failed=bool(g.random() < 0.3),
+        surface=_surface(g, af),
     )
-    v.update(_surface(g, af))
-    return v
 
 
-def _ground_wind(g: np.random.Generator, af: Airframe) -> dict[str, Value]:
+def _ground_wind(g: np.random.Generator, af: Airframe) -> GroundWindDraw:
     # Mean 0.3-0.7 x stall with gusts of up to 0.3 x the mean: strong enough to read on the
     # pitot, below what lifts a parked airframe off (a flying wing would fly away at ~stall).
     speed = _u(g, 0.3, 0.7) * af.stall_speed_m_s
-    v: dict[str, Value] = {
-        "wind_speed_m_s": speed,
-        "wind_from_deg": _u(g, 0.0, 360.0),
-        "gust_amplitude_m_s": _u(g, 0.1, 0.3) * speed,
-        "gust_period_s": _u(g, 2.0, 6.0),
-        "turbulence_on": True,
-        "crosswind_angle_deg": _u(g, -30.0, 30.0),
-        "duration_s": _u(g, 40.0, 60.0),
-    }
-    v.update(_surface(g, af))
-    return v
+    wind = Wind(
+        wind_speed_m_s=speed,
+        wind_from_deg=_u(g, 0.0, 360.0),
+        gust_amplitude_m_s=_u(g, 0.1, 0.3) * speed,
+        gust_period_s=_u(g, 2.0, 6.0),
+        turbulence_on=True,
+    )
+    return GroundWindDraw(
+        wind=wind,
+        crosswind_angle_deg=_u(g, -30.0, 30.0),
+        duration_s=_u(g, 40.0, 60.0),
+        surface=_surface(g, af),
+    )
 
 
 _FAMILIES = {
@@ -212,38 +189,37 @@ _FAMILIES = {
 }
 
 
-def throw_accel_for(af: Airframe, values: Mapping[str, Value], *, clip: bool) -> float:
-    """Body-axis throw acceleration (m/s^2) that reaches the target release airspeed.
+def _needed_speed_m_s(af: Airframe, v: HandLaunchDraw) -> float:
+    """Release airspeed the throw itself must add: the target (``release_speed_factor`` x
+    stall) minus the run-up speed and the headwind along the throw."""
+    target = v.release_speed_factor * af.stall_speed_m_s
+    return max(target - runup_speed_m_s(v) - v.wind.wind_speed_m_s, 0.0)
 
-    Target = ``release_speed_factor`` x stall; the run-up speed and the headwind along the
-    throw count towards it. Clipped to SPEC 7's 10-40 m/s^2 when ``clip``.
-    """
-    target = float(values["release_speed_factor"]) * af.stall_speed_m_s
-    runup = runup_speed_m_s(values)
-    headwind = float(values["wind_speed_m_s"])
-    accel = max(target - runup - headwind, 0.0) / float(values["throw_duration_s"])
+
+def throw_accel_for(af: Airframe, v: HandLaunchDraw, *, clip: bool) -> float:
+    """Body-axis throw acceleration (m/s^2) that reaches the target release airspeed in the
+    stroke; clipped to SPEC 7's 10-40 m/s^2 when ``clip``."""
+    accel = _needed_speed_m_s(af, v) / v.throw_duration_s
     return float(np.clip(accel, *THROW_ACCEL_RANGE_M_S2)) if clip else accel
 
 
-def stroke_duration_for(af: Airframe, values: Mapping[str, Value]) -> float:
+def stroke_duration_for(af: Airframe, v: HandLaunchDraw) -> float:
     """The drawn stroke time (s), lengthened when 40 m/s^2 cannot reach the target in it.
 
     A thrower who needs more speed pushes longer, not harder than an arm can: the stroke grows
     up to SPEC 7's 0.3 s so that ``accel * duration`` reaches the target release airspeed; a
     target beyond 40 m/s^2 x 0.3 s (plus run-up and headwind) stays a weak throw.
     """
-    drawn = float(values["throw_duration_s"])
-    target = float(values["release_speed_factor"]) * af.stall_speed_m_s
-    needed_m_s = max(target - runup_speed_m_s(values) - float(values["wind_speed_m_s"]), 0.0)
     accel_max, duration_max = THROW_ACCEL_RANGE_M_S2[1], THROW_DURATION_RANGE_S[1]
-    return float(min(max(drawn, needed_m_s / accel_max), duration_max))
+    needed = _needed_speed_m_s(af, v) / accel_max
+    return float(min(max(v.throw_duration_s, needed), duration_max))
 
 
-def runup_speed_m_s(values: Mapping[str, Value]) -> float:
+def runup_speed_m_s(v: HandLaunchDraw) -> float:
     """Ground speed of the thrower at the throw (m/s): 1-4 m/s for a run-up, else 0."""
-    if values.get("handling_mode") != "run_up":
+    if v.handling_mode != "run_up":
         return 0.0
-    return 1.0 + 3.0 * float(values["handling_intensity"])
+    return 1.0 + 3.0 * v.handling_intensity
 
 
 def draw_scenario(
@@ -263,21 +239,16 @@ def draw_scenario(
     if draw_index < 0:
         raise FwlandError(f"draw index must be >= 0, got {draw_index}")
     g = seeding.rng(seed, airframe, scenario, draw_index, "draw")
-    values = _FAMILIES[scenario](g, af)
-    extra = {"throw_accel_m_s2"} if scenario == "hand_launch" else set()
-    for key in overrides or {}:
-        if key not in values and key not in extra:
-            raise FwlandError(
-                f"unknown override {key!r} for scenario {scenario!r}; valid: "
-                f"{', '.join(sorted(set(values) | extra))}"
-            )
-    values.update(overrides or {})
-    if scenario == "hand_launch" and "throw_accel_m_s2" not in (overrides or {}):
-        clip = "release_speed_factor" not in (overrides or {})
-        if clip and "throw_duration_s" not in (overrides or {}):
-            values["throw_duration_s"] = stroke_duration_for(af, values)
-        values["throw_accel_m_s2"] = throw_accel_for(af, values, clip=clip)
-    return ScenarioDraw(airframe, scenario, seed, draw_index, values)
+    over = dict(overrides or {})
+    values: FamilyDraw = replace_values(_FAMILIES[scenario](g, af), over, f"scenario {scenario!r}")
+    if isinstance(values, HandLaunchDraw) and "throw_accel_m_s2" not in over:
+        clip = "release_speed_factor" not in over
+        if clip and "throw_duration_s" not in over:
+            values = dataclasses.replace(values, throw_duration_s=stroke_duration_for(af, values))
+        values = dataclasses.replace(
+            values, throw_accel_m_s2=throw_accel_for(af, values, clip=clip)
+        )
+    return ScenarioDraw(RunKey(airframe, scenario, seed, draw_index), values)
 
 
 def nominal_draw(airframe: str, scenario: str, **overrides: Value) -> ScenarioDraw:

@@ -48,7 +48,7 @@ def maybe_inject(key: str) -> None:
     if kind is None:
         return
     if kind == "diverge":
-        from fwland.sim.simulator import SimulationDiverged
+        from fwland.sim.errors import SimulationDiverged
 
         raise SimulationDiverged(f"injected divergence in run {key} (NaN state)")
     if kind == "raise":

@@ -15,7 +15,7 @@ from fwland.core.params import make_params
 from fwland.detector.model import OUTPUT_COLUMNS
 from fwland.detector.reference import run_reference
 from fwland.io.cyclecsv import read_inputs_csv, write_inputs_csv
-from tests.unit.test_detector import cycles
+from tests.helpers import cycles
 
 
 def flight_csv(path: Path, n: int = 1500) -> Path:

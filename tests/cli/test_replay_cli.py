@@ -5,14 +5,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import pytest
 from click.testing import CliRunner
 
 from fwland.cli import cli
+from tests.helpers import corrupt_copy, real_log
 
-REPO = Path(__file__).resolve().parents[2]
-LOG = REPO / "tests" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
-needs_log = pytest.mark.skipif(not LOG.is_file(), reason=f"bundled real log not found at {LOG}")
+LOG = real_log()
 
 
 def run(*args: str) -> tuple[int, str, str]:
@@ -35,7 +33,6 @@ def test_help_has_an_example() -> None:
     assert "fwland replay flight.ulg -o replay/" in out and "--grid" in out
 
 
-@needs_log
 def test_replay_prints_the_comparison_and_writes_all_files(tmp_path: Path) -> None:
     code, out, err = run("replay", str(LOG), "-o", str(tmp_path / "r"))
     assert code == 0, err
@@ -54,7 +51,6 @@ def test_replay_prints_the_comparison_and_writes_all_files(tmp_path: Path) -> No
     assert doc["agrees"] is True and doc["params"]["LNDFW_VEL_Z_MAX"]["origin"] == "log"
 
 
-@needs_log
 def test_replay_grid_writes_one_row_per_point(tmp_path: Path) -> None:
     code, out, err = run(
         "replay", str(LOG), "-o", str(tmp_path), "--no-plot",
@@ -67,7 +63,6 @@ def test_replay_grid_writes_one_row_per_point(tmp_path: Path) -> None:
     assert [ln.split(",")[0] for ln in lines[1:]] == ["4", "5", "6"]
 
 
-@needs_log
 def test_detector_inputs_csv_is_readable_by_fwland_detect(tmp_path: Path) -> None:
     code, _, err = run("replay", str(LOG), "-o", str(tmp_path), "--no-plot")
     assert code == 0, err
@@ -83,7 +78,6 @@ def test_detector_inputs_csv_is_readable_by_fwland_detect(tmp_path: Path) -> Non
     assert len(flips) == 1 and abs(float(rows[1 + flips[0]].split(",")[0]) - 52.485) <= 0.3
 
 
-@needs_log
 def test_truncated_log_is_one_line_exit_2(tmp_path: Path) -> None:
     cut = tmp_path / "cut.ulg"
     cut.write_bytes(LOG.read_bytes()[:700_001])
@@ -96,12 +90,8 @@ def test_truncated_log_is_one_line_exit_2(tmp_path: Path) -> None:
     assert "note:     " in out and "truncated" in out
 
 
-@needs_log
 def test_corrupt_log_is_one_line_exit_2(tmp_path: Path) -> None:
-    raw = bytearray(LOG.read_bytes())
-    raw[600_000:602_000] = b"\xab" * 2000
-    bad = tmp_path / "bad.ulg"
-    bad.write_bytes(bytes(raw))
+    bad = corrupt_copy(LOG, tmp_path / "bad.ulg")
     code, _, err = run("replay", str(bad), "-o", str(tmp_path / "out"))
     assert_one_line_error(code, err, "corrupt")
 
@@ -113,7 +103,6 @@ def test_not_a_ulog_and_missing_file_are_one_line_exit_2(tmp_path: Path) -> None
     assert_one_line_error(*run("replay", str(tmp_path / "nope.ulg"))[::2], "no such log file")
 
 
-@needs_log
 def test_bad_set_and_profile_are_one_line_exit_2(tmp_path: Path) -> None:
     code, _, err = run("replay", str(LOG), "-o", str(tmp_path), "--set", "LNDFW_AIRSPD_MAX=99")
     assert_one_line_error(code, err, "LNDFW_AIRSPD_MAX")

@@ -13,9 +13,7 @@ pytest.importorskip("distributed")
 
 from fwland.core.errors import FwlandError
 from fwland.study.executors import DaskExecutor, ProcessExecutor, TaskFailure
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
-from test_executors import (
+from tests.helpers import (
     always_die,
     die_on_first_attempt,
     fail_on_three,

@@ -15,7 +15,8 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from fwland.study.sweep import SweepConfig, run_sweep
+from fwland.study.plan import SweepConfig
+from fwland.study.sweep import run_sweep
 
 pytestmark = pytest.mark.jsbsim
 
@@ -23,7 +24,7 @@ CONFIG = SweepConfig(
     airframes=("zagi",),
     scenarios=("approach", "hand_launch"),
     runs=2,
-    grid=("LNDFW_AIRSPD_MAX=6,8,10", "LNDFW_VELI_MAX=4,8"),
+    grid={"LNDFW_AIRSPD_MAX": (6.0, 8.0, 10.0), "LNDFW_VELI_MAX": (4.0, 8.0)},
     seed=5,
     jobs=2,
 )

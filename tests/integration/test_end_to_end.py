@@ -57,7 +57,10 @@ def _fly_detect(
 
 def _calmest_approach(airframe: str) -> int:
     draws = [draw_scenario(airframe, "approach", 0, d) for d in range(8)]
-    return min(draws, key=lambda d: d.f("wind_speed_m_s") + d.f("gust_amplitude_m_s")).draw_index
+    calmest = min(
+        draws, key=lambda d: d.values.wind.wind_speed_m_s + d.values.wind.gust_amplitude_m_s
+    )
+    return calmest.key.draw_index
 
 
 @pytest.mark.parametrize("airframe", sorted(AIRFRAMES))

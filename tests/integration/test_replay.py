@@ -1,6 +1,7 @@
 """fwland.logs.replay on the bundled real PX4 v1.11.3 log and on synthetic held inputs (issue 7).
 
-The real log: tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg (read-only; skipped if missing).
+The real log: tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg (read-only; checked against its recorded
+SHA-256, a missing log fails).
 """
 
 from __future__ import annotations
@@ -14,11 +15,10 @@ import pytest
 from fwland.core.errors import FwlandError
 from fwland.core.params import make_params
 from fwland.detector.reference import run_reference
-from fwland.logs import replay, ulog
+from fwland.logs import replay, replay_files, ulog
+from tests.helpers import real_log
 
-REPO = Path(__file__).resolve().parents[2]
-LOG = REPO / "tests" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
-needs_log = pytest.mark.skipif(not LOG.is_file(), reason=f"bundled real log not found at {LOG}")
+LOG = real_log()
 
 #: The log's own vehicle_land_detected takeoff (data/README.md: 52.49 s after log start).
 LOGGED_TAKEOFF_S = 52.485097
@@ -26,12 +26,9 @@ LOGGED_TAKEOFF_S = 52.485097
 
 @pytest.fixture(scope="module")
 def base() -> replay.ReplayResult:
-    if not LOG.is_file():
-        pytest.skip(f"bundled real log not found at {LOG}")
     return replay.replay(LOG)
 
 
-@needs_log
 def test_real_log_takeoff_is_reproduced_within_0_3_s(base: replay.ReplayResult) -> None:
     """The reconstructed takeoff is within 0.3 s of the logged 52.49 s, and it is the only
     transition in either the log or the replay.
@@ -54,7 +51,6 @@ def test_real_log_takeoff_is_reproduced_within_0_3_s(base: replay.ReplayResult) 
     assert base.agrees
 
 
-@needs_log
 def test_real_log_uses_the_logs_parameters(base: replay.ReplayResult) -> None:
     origins = {p.name: (p.value, p.origin) for p in base.param_origins}
     assert origins["LNDFW_VEL_Z_MAX"] == (3.0, "log")
@@ -65,10 +61,9 @@ def test_real_log_uses_the_logs_parameters(base: replay.ReplayResult) -> None:
     assert base.inputs.n == 6000 and base.inputs.airspeed_valid.all()
 
 
-@needs_log
 def test_set_override_and_what_if_grid() -> None:
     res = replay.replay(
-        LOG, assignments=["LNDFW_VEL_XY_MAX=6"], grid_specs=["LNDFW_VEL_XY_MAX=4,5,6"]
+        LOG, overrides={"LNDFW_VEL_XY_MAX": 6.0}, grid={"LNDFW_VEL_XY_MAX": (4.0, 5.0, 6.0)}
     )
     origins = {p.name: p.origin for p in res.param_origins}
     assert origins["LNDFW_VEL_XY_MAX"] == "--set" and origins["LNDFW_AIRSPD_MAX"] == "log"
@@ -83,25 +78,23 @@ def test_set_override_and_what_if_grid() -> None:
     assert rows[2]["first_takeoff_s"] == pytest.approx(m.replay_s)
     assert [r["takeoff_cause"] for r in rows] == ["F_xy"] * 3
     assert "what-if:  3 grid points (grid.csv): first takeoff 51.876-53.206 s, 0 with" in (
-        replay.format_report(res)
+        replay_files.format_report(res)
     )
-    early = replay.replay(LOG, grid_specs=["LNDFW_AIRSPD_MAX=6"]).grid_rows[0]
+    early = replay.replay(LOG, grid={"LNDFW_AIRSPD_MAX": (6.0,)}).grid_rows[0]
     assert early["takeoff_cause"] == "F_as"  # held 1 Hz airspeed: known to ~1 s only
 
 
-@needs_log
 def test_profile_that_does_not_fit_the_logs_parameters_is_a_clear_error() -> None:
     with pytest.raises(FwlandError, match=r"do not fit px4-1\.8: .*LNDFW_VEL_Z_MAX"):
         replay.replay(LOG, profile="px4-1.8")
 
 
-@needs_log
 def test_outputs_are_written_and_detector_inputs_round_trip(
     base: replay.ReplayResult, tmp_path: Path
 ) -> None:
     from fwland.io import cyclecsv
 
-    paths = replay.write_outputs(base, tmp_path, plot=False)
+    paths = replay_files.write_outputs(base, tmp_path, plot=False)
     assert [p.name for p in paths] == [
         "detector_inputs.csv", "replay.params", "replay.csv", "replay.json"
     ]  # fmt: skip
@@ -210,7 +203,6 @@ def test_choose_profile_from_version_and_parameters() -> None:
         replay.choose_profile(meta(None), "px4-9")
 
 
-@needs_log
 def test_explicit_profile_is_used_and_the_mismatch_noted() -> None:
     res = replay.replay(LOG, profile="px4-1.18")
     assert res.profile.name == "px4-1.18"
@@ -220,7 +212,6 @@ def test_explicit_profile_is_used_and_the_mismatch_noted() -> None:
     assert res.agrees and res.matches[0].diff_s == pytest.approx(0.061, abs=0.002)
 
 
-@needs_log
 def test_running_the_filters_at_the_wrong_rate_misses_the_tolerance() -> None:
     """SPEC 10: step at the firmware's rate, never at the logged one. The same log resampled at
     the 10 Hz logging rate of local position puts the takeoff ~2.25 s late; at 50 Hz ~0.39 s."""

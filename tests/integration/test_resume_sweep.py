@@ -165,13 +165,14 @@ def test_a_diverging_run_is_reported_and_the_sweep_goes_on(tmp_path: Path) -> No
 
 
 def test_runs_that_time_out_are_reported_and_the_sweep_goes_on(tmp_path: Path) -> None:
-    from fwland.study.sweep import SweepConfig, run_sweep
+    from fwland.study.plan import SweepConfig
+    from fwland.study.sweep import run_sweep
 
     config = SweepConfig(
         airframes=(AIRFRAME,),
         scenarios=(SCENARIO,),
         runs=2,
-        grid=("LNDFW_AIRSPD_MAX=6,8",),
+        grid={"LNDFW_AIRSPD_MAX": (6.0, 8.0)},
         jobs=2,
         task_timeout_s=0.05,  # far shorter than one flight
         output_dir=str(tmp_path / "reports"),

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
 
 from fwland.core.errors import FwlandError
+from fwland.core.trace import RunKey
 from fwland.sim.airframes import AIRFRAMES, get_airframe
+from fwland.sim.draws import DRAW_TYPES, HandLaunchDraw, ScenarioDraw, draw_columns
 from fwland.sim.scenarios import (
     SCENARIO_NAMES,
     SURFACES,
     THROW_ACCEL_RANGE_M_S2,
-    ScenarioDraw,
     draw_scenario,
     nominal_draw,
 )
@@ -28,7 +30,9 @@ def test_draws_are_seeded_and_keyed_by_draw_index(airframe: str, scenario: str) 
     assert a == draw_scenario(airframe, scenario, 7, 3)
     assert a.values != draw_scenario(airframe, scenario, 7, 4).values
     assert a.values != draw_scenario(airframe, scenario, 8, 3).values
-    assert (a.airframe, a.scenario, a.seed, a.draw_index) == (airframe, scenario, 7, 3)
+    assert a.key == RunKey(airframe, scenario, 7, 3)
+    assert isinstance(a.values, DRAW_TYPES[scenario])
+    assert tuple(a.flat()) == draw_columns(scenario)  # column names without drawing
 
 
 def test_scenario_names_match_the_contract() -> None:
@@ -39,28 +43,29 @@ def test_scenario_names_match_the_contract() -> None:
 def test_friction_follows_the_landing_type(airframe: str) -> None:
     af = get_airframe(airframe)
     for k in range(40):
-        v = draw_scenario(airframe, "approach", 1, k).values
-        static, (lo, hi), rolling = SURFACES[str(v["surface"])]
-        assert lo <= float(v["mu_sliding"]) <= hi
-        assert float(v["mu_static"]) == static
+        s = draw_scenario(airframe, "approach", 1, k).values.surface
+        static, (lo, hi), rolling = SURFACES[s.surface]
+        assert lo <= s.mu_sliding <= hi
+        assert s.mu_static == static
         assert (af.landing == "wheels") == (rolling is not None)
-        assert (af.landing == "wheels") == math.isfinite(float(v["mu_rolling"]))
+        assert (af.landing == "wheels") == math.isfinite(s.mu_rolling)
 
 
 def test_hand_launch_ranges_spec_7() -> None:
     for k in range(60):
-        v = draw_scenario("zagi", "hand_launch", 2, k)
-        assert 0.1 <= v.f("throw_duration_s") <= 0.3
-        assert 5.0 <= v.f("release_pitch_deg") <= 15.0
-        assert THROW_ACCEL_RANGE_M_S2[0] <= v.f("throw_accel_m_s2") <= THROW_ACCEL_RANGE_M_S2[1]
-        assert 0.8 <= v.f("release_speed_factor") <= 1.4
-        assert v["handling_mode"] in ("standing", "carrying", "tilting", "run_up")
-        assert isinstance(v["launch_detection_on"], bool)
+        v = draw_scenario("zagi", "hand_launch", 2, k).values
+        assert isinstance(v, HandLaunchDraw)
+        assert 0.1 <= v.throw_duration_s <= 0.3
+        assert 5.0 <= v.release_pitch_deg <= 15.0
+        assert THROW_ACCEL_RANGE_M_S2[0] <= v.throw_accel_m_s2 <= THROW_ACCEL_RANGE_M_S2[1]
+        assert 0.8 <= v.release_speed_factor <= 1.4
+        assert v.handling_mode in ("standing", "carrying", "tilting", "run_up")
+        assert isinstance(v.launch_detection_on, bool)
 
 
 def test_loiter_records_the_airspeed_sensor_flag() -> None:
     flags = {
-        bool(draw_scenario("skywalker_x8", "loiter", 0, k)["airspeed_sensor_failed"])
+        draw_scenario("skywalker_x8", "loiter", 0, k).flat()["airspeed_sensor_failed"]
         for k in range(30)
     }
     assert flags == {True, False}
@@ -68,18 +73,20 @@ def test_loiter_records_the_airspeed_sensor_flag() -> None:
 
 def test_overrides_replace_values_and_recompute_the_throw() -> None:
     af = get_airframe("skywalker_x8")
-    d = nominal_draw("skywalker_x8", "hand_launch", release_speed_factor=0.7)
-    assert d.f("throw_accel_m_s2") == pytest.approx(0.7 * af.stall_speed_m_s / 0.3)
-    d2 = nominal_draw("skywalker_x8", "hand_launch", throw_accel_m_s2=12.5)
-    assert d2.f("throw_accel_m_s2") == 12.5
-    assert nominal_draw("zagi", "approach").f("wind_speed_m_s") == 0.0
+    d = nominal_draw("skywalker_x8", "hand_launch", release_speed_factor=0.7).flat()
+    assert d["throw_accel_m_s2"] == pytest.approx(0.7 * af.stall_speed_m_s / 0.3)
+    d2 = nominal_draw("skywalker_x8", "hand_launch", throw_accel_m_s2=12.5).flat()
+    assert d2["throw_accel_m_s2"] == 12.5
+    assert nominal_draw("zagi", "approach").values.wind.wind_speed_m_s == 0.0
 
 
 def test_draw_values_are_read_only() -> None:
     d = draw_scenario("zagi", "approach", 0, 0)
     assert isinstance(d, ScenarioDraw)
-    with pytest.raises(TypeError):
-        d.values["wind_speed_m_s"] = 3.0  # type: ignore[index]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        d.values.wind.wind_speed_m_s = 3.0  # type: ignore[misc]
+    with pytest.raises(TypeError, match="approach draw needs ApproachDraw"):
+        ScenarioDraw(d.key, draw_scenario("zagi", "loiter", 0, 0).values)
 
 
 def test_bad_inputs_are_clear_errors() -> None:

@@ -13,8 +13,10 @@ import pytest
 
 from fwland.core.trace import Trace
 from fwland.sim.airframes import AIRFRAMES, get_airframe
+from fwland.sim.errors import SimulationDiverged, SimulationTimeout
+from fwland.sim.record import first_rest_s
 from fwland.sim.scenarios import draw_scenario, nominal_draw
-from fwland.sim.simulator import SimulationDiverged, SimulationTimeout, first_rest_s, simulate
+from fwland.sim.simulator import simulate
 
 pytestmark = pytest.mark.jsbsim
 

@@ -11,7 +11,10 @@ from pathlib import Path
 
 import pytest
 
-from fwland.study.sweep import SweepConfig, run_sweep
+from fwland.core.grid import parse_grid
+from fwland.study.plan import SweepConfig
+from fwland.study.sweep import run_sweep
+from tests.helpers import sweep_config_kwargs
 
 pytestmark = pytest.mark.jsbsim
 
@@ -19,14 +22,13 @@ GOLDEN = Path(__file__).resolve().parents[1] / "golden" / "sweep_tiny"
 SMALL = {
     "airframes": ("skywalker_x8", "aerosonde"),
     "runs": 2,
-    "grid": ("LNDFW_AIRSPD_MAX=2:14:3", "LNDFW_VELI_MAX=2:14:3"),
+    "grid": parse_grid(["LNDFW_AIRSPD_MAX=2:14:3", "LNDFW_VELI_MAX=2:14:3"]),
     "seed": 3,
 }
 
 
 def _golden_config(out: Path) -> SweepConfig:
-    raw = json.loads((GOLDEN / "config.json").read_text())
-    kw = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()}
+    kw = sweep_config_kwargs(json.loads((GOLDEN / "config.json").read_text()))
     return SweepConfig(**kw, output_dir=str(out))
 
 

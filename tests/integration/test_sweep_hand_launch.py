@@ -12,11 +12,11 @@ from __future__ import annotations
 import pytest
 
 from fwland.core.params import make_params, param_specs
-from fwland.sensing.sensors import SensorConfig
+from fwland.sensing.config import SensorConfig
 from fwland.sim.airframes import AIRFRAMES
 from fwland.sim.scenarios import nominal_draw
 from fwland.sim.simulator import simulate
-from fwland.study.sweep import evaluate_trace
+from fwland.study.worker import evaluate_trace
 
 pytestmark = pytest.mark.jsbsim
 

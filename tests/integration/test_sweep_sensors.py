@@ -9,10 +9,10 @@ from __future__ import annotations
 import pytest
 
 from fwland.core.params import make_params
-from fwland.sensing.sensors import SensorConfig
+from fwland.sensing.config import SensorConfig
 from fwland.sim.scenarios import nominal_draw
 from fwland.sim.simulator import simulate
-from fwland.study.sweep import evaluate_trace
+from fwland.study.worker import evaluate_trace
 
 pytestmark = pytest.mark.jsbsim
 

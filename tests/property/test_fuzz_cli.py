@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from click.testing import CliRunner
@@ -10,10 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fwland.cli import cli
-
-sys.path.insert(0, str(Path(__file__).parent))
-from test_fuzz_cyclecsv import csv_text
-from test_fuzz_params import _grid_item, _params_line
+from tests.helpers import csv_text, grid_item, params_line
 
 
 def _run(args: list[str]) -> tuple[int, str]:
@@ -26,8 +22,8 @@ def _run(args: list[str]) -> tuple[int, str]:
 @settings(max_examples=60, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(
     csv=csv_text(),
-    params=st.lists(_params_line(), max_size=4).map("\n".join),
-    sets=st.lists(_grid_item(), max_size=2),
+    params=st.lists(params_line(), max_size=4).map("\n".join),
+    sets=st.lists(grid_item(), max_size=2),
 )
 def test_detect_never_tracebacks(tmp_path: Path, csv: str, params: str, sets: list[str]) -> None:
     src, pfile, out = tmp_path / "in.csv", tmp_path / "v.params", tmp_path / "out.csv"

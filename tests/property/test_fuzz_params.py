@@ -6,7 +6,6 @@ into one line and exit code 2); anything else would be a traceback for the user 
 
 from __future__ import annotations
 
-import contextlib
 import math
 from pathlib import Path
 
@@ -15,39 +14,11 @@ from hypothesis import strategies as st
 
 from fwland.core.errors import FwlandError
 from fwland.core.grid import parse_assignments, parse_grid
-from fwland.core.params import param_specs
 from fwland.core.profiles import PROFILES
 from fwland.io.paramsfile import parse_params_text, read_params_file
+from tests.helpers import grid_item, params_line
 
-NAMES = sorted({n for p in PROFILES for s in param_specs(p).values() for n in (s.name, *s.aliases)})
-NUMBERS = st.one_of(
-    st.floats(allow_nan=True, allow_infinity=True).map(repr),
-    st.integers(-(10**30), 10**30).map(str),
-    st.sampled_from(
-        ["nan", "inf", "-inf", "1e309", "0x10", "1_0", "", " ", "١٢", "5.", ".5", "-0"]
-    ),
-    st.text(max_size=6),
-)
-NAME = st.one_of(
-    st.sampled_from(NAMES), st.sampled_from(NAMES).map(str.lower), st.text(max_size=12)
-)
 PROFILE = st.sampled_from(sorted(PROFILES))
-
-
-def _grid_item() -> st.SearchStrategy[str]:
-    rng = st.tuples(NUMBERS, NUMBERS, NUMBERS).map(":".join)
-    lst = st.lists(NUMBERS, min_size=1, max_size=5).map(",".join)
-    extra = st.lists(NUMBERS, min_size=1, max_size=5).map(":".join)
-    return st.tuples(NAME, st.sampled_from(["=", "", "==", " = "]), st.one_of(rng, lst, extra)).map(
-        "".join
-    )
-
-
-def _params_line() -> st.SearchStrategy[str]:
-    fields = st.lists(st.one_of(NUMBERS, NAME), min_size=0, max_size=7)
-    structured = st.tuples(NUMBERS, NUMBERS, NAME, NUMBERS, NUMBERS).map(list)
-    sep = st.sampled_from(["\t", " ", ",", "\t\t"])
-    return st.tuples(st.one_of(fields, structured), sep).map(lambda t: t[1].join(t[0]))
 
 
 def _check_values(ps: object) -> None:
@@ -58,7 +29,7 @@ def _check_values(ps: object) -> None:
 
 
 @settings(max_examples=300)
-@given(st.lists(st.one_of(_grid_item(), st.text(max_size=30)), max_size=4), PROFILE)
+@given(st.lists(st.one_of(grid_item(), st.text(max_size=30)), max_size=4), PROFILE)
 def test_grid_parser_never_crashes(items: list[str], profile: str) -> None:
     try:
         grid = parse_grid(items, profile)
@@ -68,7 +39,7 @@ def test_grid_parser_never_crashes(items: list[str], profile: str) -> None:
 
 
 @settings(max_examples=200)
-@given(st.lists(st.one_of(_grid_item(), st.text(max_size=30)), max_size=4), PROFILE)
+@given(st.lists(st.one_of(grid_item(), st.text(max_size=30)), max_size=4), PROFILE)
 def test_set_parser_never_crashes(items: list[str], profile: str) -> None:
     try:
         values = parse_assignments(items, profile)
@@ -79,7 +50,7 @@ def test_set_parser_never_crashes(items: list[str], profile: str) -> None:
 
 @settings(max_examples=300)
 @given(
-    st.lists(st.one_of(_params_line(), st.text(max_size=40), st.just("# comment")), max_size=8),
+    st.lists(st.one_of(params_line(), st.text(max_size=40), st.just("# comment")), max_size=8),
     st.sampled_from(["\n", "\r\n", "\r"]),
     PROFILE,
 )
@@ -97,5 +68,11 @@ def test_params_text_never_crashes(lines: list[str], newline: str, profile: str)
 def test_params_file_never_crashes(tmp_path: Path, data: bytes) -> None:
     path = tmp_path / "fuzz.params"
     path.write_bytes(data)
-    with contextlib.suppress(FwlandError):
-        read_params_file(path)
+    try:
+        pf = read_params_file(path)
+    except FwlandError as exc:
+        assert "fuzz.params" in str(exc)  # the message names the file
+        return
+    assert all(math.isfinite(v) for v in pf.values.values())
+    names = {e.name for e in pf.entries}
+    assert set(pf.unknown) <= names and {n.upper() for n in names} >= set(pf.values)

@@ -10,7 +10,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from fwland.metrics.per_run import POINT_METRICS, Truth, run_metrics, run_metrics_reference
+from fwland.metrics.definitions import POINT_METRICS
+from fwland.metrics.fast import run_metrics
+from fwland.metrics.reference import run_metrics_reference
+from fwland.metrics.truth import Truth
 
 N = 400
 T = np.round(np.arange(N) * 0.05, 6)  # 20 s at 20 Hz

@@ -2,70 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import pytest
 
 from fwland.core.errors import ParamError
 from fwland.core.params import make_params
-from fwland.detector.grid import run_fast, run_grid
-from fwland.detector.inputs import DetectorInputs
-from fwland.detector.reference import run_reference
-
-RATE_HZ = 100.0
-
-
-def cycles(n: int, rate_hz: float = RATE_HZ, **cols: Any) -> DetectorInputs:
-    """n cycles of a vehicle armed and at rest; keyword columns override (scalars broadcast)."""
-    base: dict[str, Any] = {
-        "t_s": np.arange(n) / rate_hz,
-        "armed": True,
-        "vx_m_s": 0.0,
-        "vy_m_s": 0.0,
-        "vz_m_s": 0.0,
-        "airspeed_m_s": 0.0,
-        "ax_m_s2": 0.0,
-        "ay_m_s2": 0.0,
-        "az_m_s2": -9.81,
-        "wx_rad_s": 0.0,
-        "wy_rad_s": 0.0,
-        "wz_rad_s": 0.0,
-    }
-    base.update(cols)
-    return DetectorInputs.from_columns(
-        {k: np.broadcast_to(np.asarray(v), (n,)).copy() for k, v in base.items()}
-    )
-
-
-def run(inputs: DetectorInputs, profile: str = "px4-1.18", **values: float) -> Any:
-    """Reference run; the fast form must agree on every output."""
-    params = make_params(profile, values)
-    ref = run_reference(inputs, params)
-    fast = run_fast(inputs, params)
-    grid = run_grid(inputs, [params])
-    for name in (
-        "landed",
-        "landed_raw",
-        "disarm",
-        "armed",
-        "f_vxy_m_s",
-        "f_vz_m_s",
-        "f_airspeed_m_s",
-        "f_accel_m_s2",
-        "f_rot_rad_s",
-    ):
-        np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), err_msg=name)
-    np.testing.assert_array_equal(grid.landed[:, 0], ref.landed)
-    np.testing.assert_array_equal(grid.disarm[:, 0], ref.disarm)
-    return ref
-
-
-def step(n: int, k: int, before: float, after: float) -> np.ndarray:
-    out = np.full(n, before)
-    out[k:] = after
-    return out
-
+from tests.helpers import cycles, run, step
 
 # --- SPEC 2.5 worked numbers ----------------------------------------------------------------
 
@@ -93,24 +35,26 @@ def test_accel_filter_dc_gain_is_0_9() -> None:
 
 
 @pytest.mark.parametrize(
-    ("column", "field", "a", "tau_s"),
+    ("column", "field", "tau_s"),
     [
-        ("vx_m_s", "f_vxy_m_s", 0.97, 0.33),
-        ("vz_m_s", "f_vz_m_s", 0.99, 1.0),
-        ("airspeed_m_s", "f_airspeed_m_s", 0.95, 0.195),
-        ("ax_m_s2", "f_accel_m_s2", 0.80, 0.045),
+        ("vx_m_s", "f_vxy_m_s", 0.33),
+        ("vz_m_s", "f_vz_m_s", 1.0),
+        ("airspeed_m_s", "f_airspeed_m_s", 0.195),
+        ("ax_m_s2", "f_accel_m_s2", 0.045),
     ],
 )
-def test_time_constants_at_100_hz_and_twice_at_50_hz(
-    column: str, field: str, a: float, tau_s: float
-) -> None:
-    assert -0.01 / np.log(a) == pytest.approx(tau_s, rel=0.02)
-    assert -0.02 / np.log(a) == pytest.approx(2 * tau_s, rel=0.02)
-    # the filter runs once per cycle, not per second: 1 - 1/e reached after tau*rate cycles
-    out = run(cycles(400, **{column: 1.0}), COM_DISARM_LAND=-1)
-    dc = 0.9 if field == "f_accel_m_s2" else 1.0
-    k = int(np.argmax(getattr(out, field) >= dc * (1 - np.exp(-1))))
-    assert k + 1 == pytest.approx(tau_s * RATE_HZ, abs=1.0)
+def test_time_constants_at_100_hz_and_twice_at_50_hz(column: str, field: str, tau_s: float) -> None:
+    """SPEC 2.5: the filters step once per cycle, not per second, so a unit step reaches
+    1 - 1/e of its final value after tau at 100 Hz and after 2 tau when the rows are at 50 Hz."""
+    dc = 0.9 if field == "f_accel_m_s2" else 1.0  # F_acc is leaky
+    reached_s = {}
+    for rate_hz in (100.0, 50.0):
+        out = run(cycles(400, rate_hz, **{column: 1.0}), COM_DISARM_LAND=-1)
+        k = int(np.argmax(getattr(out, field) >= dc * (1 - np.exp(-1))))
+        reached_s[rate_hz] = (k + 1) / rate_hz
+    assert reached_s[100.0] == pytest.approx(tau_s, abs=1.0 / 100.0)  # within one cycle
+    assert reached_s[50.0] == pytest.approx(2 * tau_s, abs=1.0 / 50.0)
+    assert reached_s[50.0] == pytest.approx(2 * reached_s[100.0], abs=1e-12)
 
 
 # --- SPEC 2.2 rules -------------------------------------------------------------------------

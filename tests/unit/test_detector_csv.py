@@ -13,7 +13,7 @@ from fwland.core.params import make_params
 from fwland.detector.grid import run_fast
 from fwland.detector.model import OUTPUT_COLUMNS
 from fwland.io.cyclecsv import parse_inputs_csv, read_inputs_csv, write_inputs_csv, write_output_csv
-from tests.unit.test_detector import cycles
+from tests.helpers import cycles
 
 REQUIRED = (
     "t_s,armed,vx_m_s,vy_m_s,vz_m_s,airspeed_m_s,ax_m_s2,ay_m_s2,az_m_s2,wx_rad_s,wy_rad_s,wz_rad_s"

@@ -12,7 +12,7 @@ from fwland.detector.hysteresis import (
     rise_delayed,
     seconds_to_us,
 )
-from tests.unit.test_detector import cycles, run, step
+from tests.helpers import cycles, run, step
 
 
 def flight(n: int, fly_from: int, fly_to: int, **cols: object) -> object:

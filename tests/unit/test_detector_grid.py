@@ -9,7 +9,7 @@ from fwland.core.params import make_params
 from fwland.core.seeding import rng
 from fwland.detector.grid import run_grid
 from fwland.detector.reference import run_reference
-from tests.unit.test_detector import cycles
+from tests.helpers import cycles
 
 
 def noisy_flight(n: int = 9000) -> object:

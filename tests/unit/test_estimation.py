@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_sensors_synth import rest_trace, synthetic_trace, throw_trace
 
 from fwland.core import seeding
 from fwland.core.trace import Trace
+from fwland.sensing.config import SensorConfig
 from fwland.sensing.cycles import estimate_airspeed, hold, longitudinal_accel
 from fwland.sensing.estimation import (
     WINDOW_S,
@@ -26,7 +26,8 @@ from fwland.sensing.estimation import (
     signed_sqrt_tas,
     window_average,
 )
-from fwland.sensing.sensors import PitotSamples, SensorConfig, ar1, simulate_imu, simulate_pitot
+from fwland.sensing.sensors import PitotSamples, ar1, simulate_imu, simulate_pitot
+from tests.helpers import rest_trace, synthetic_trace, throw_trace
 
 MS4525 = SensorConfig(airspeed_sensor="ms4525", pitot_offset_pa=0.0)
 QUIET = SensorConfig(

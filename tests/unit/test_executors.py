@@ -20,43 +20,14 @@ from fwland.study.executors import (
     call_captured,
     make_executor,
 )
-
-# ---- task functions (module level: they are pickled by reference into the workers) ----------
-
-
-def square(x: int) -> int:
-    return x * x
-
-
-def fail_on_three(x: int) -> int:
-    if x == 3:
-        raise ValueError(f"bad draw {x}\nsecond line")
-    return x * x
-
-
-def sleep_task(seconds: float) -> float:
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:  # Python-level loop, like JSBSim stepping
-        time.sleep(0.01)
-    return seconds
-
-
-def die_on_first_attempt(arg: tuple[int, str]) -> int:
-    x, marker_dir = arg
-    marker = Path(marker_dir) / f"attempt-{x}"
-    if x == 2 and not marker.exists():
-        marker.touch()
-        os._exit(3)
-    return x * x
-
-
-def always_die(arg: tuple[int, str]) -> int:
-    x, marker_dir = arg
-    if x == 1:
-        n = len(list(Path(marker_dir).iterdir()))
-        (Path(marker_dir) / f"attempt-{n}").touch()
-        os.kill(os.getpid(), signal.SIGKILL)
-    return x * x
+from tests.helpers import (
+    REPO,
+    always_die,
+    die_on_first_attempt,
+    fail_on_three,
+    sleep_task,
+    square,
+)
 
 
 def segfault(x: int) -> int:
@@ -177,9 +148,8 @@ def test_make_executor_choices() -> None:
 
 CTRL_C_SCRIPT = textwrap.dedent(
     """
-    import sys, time
-    sys.path.insert(0, {here!r})
-    from test_executors import sleep_task
+    import time
+    from tests.helpers import sleep_task
     from fwland.study.executors import ProcessExecutor
     ex = ProcessExecutor(2)
     it = ex.imap_unordered(sleep_task, [60.0] * 4)
@@ -199,9 +169,9 @@ CTRL_C_SCRIPT = textwrap.dedent(
 
 
 def test_ctrl_c_stops_the_workers_and_propagates() -> None:
-    script = CTRL_C_SCRIPT.format(here=str(Path(__file__).parent))
     proc = subprocess.Popen(
-        [sys.executable, "-c", script],
+        [sys.executable, "-c", CTRL_C_SCRIPT],
+        cwd=REPO,  # python -c puts the working directory first on sys.path: tests.helpers
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -6,13 +6,13 @@ import dataclasses
 
 import numpy as np
 import pytest
-from test_sensors_synth import constant_trace, rest_trace, throw_trace
 
 from fwland.core.errors import FwlandError
 from fwland.core.params import make_params
 from fwland.detector.inputs import COLUMNS
-from fwland.sensing.cycles import build_detector_inputs, cycle_times, hold
-from fwland.sensing.sensors import SensorConfig
+from fwland.sensing.config import SensorConfig
+from fwland.sensing.cycles import build_detector_inputs, cycle_times
+from tests.helpers import constant_trace, rest_trace, throw_trace
 
 SENSOR = SensorConfig()
 
@@ -46,10 +46,7 @@ def test_airspeed_is_held_between_10_hz_publications() -> None:
     )
 
 
-def test_hold_takes_the_last_sample_at_or_before() -> None:
-    src = np.array([0.0, 0.1, 0.2])
-    v = hold(src, np.array([1.0, 2.0, 3.0]), np.array([-0.05, 0.0, 0.05, 0.1, 0.25]), -1.0)
-    assert list(v) == [-1.0, 1.0, 1.0, 2.0, 3.0]
+def test_cycle_times_span_the_trace_at_the_profile_rate() -> None:
     assert np.allclose(cycle_times(rest_trace(1.0), 50.0), np.arange(51) / 50)
 
 
@@ -62,14 +59,8 @@ def test_armed_comes_from_the_trace() -> None:
     assert not di.armed[di.t_s < 4.0].any() and di.armed[di.t_s >= 4.0].all()
 
 
-@pytest.mark.parametrize("flag_at_top", [True, False])
-def test_failed_airspeed_sensor_in_the_draw_means_no_sensor(flag_at_top: bool) -> None:
-    meta = (
-        {"airspeed_sensor_failed": True}
-        if flag_at_top
-        else {"values": {"airspeed_sensor_failed": True}}
-    )
-    tr = constant_trace(12.0, 10.0).replace(meta=meta)
+def test_failed_airspeed_sensor_in_the_draw_means_no_sensor() -> None:
+    tr = constant_trace(12.0, 10.0).replace(airspeed_sensor_failed=True)
     for path in ("px4", "kalman"):
         di = build_detector_inputs(
             tr, sensor=SENSOR, airspeed_path=path, profile="px4-1.18", seed=0
@@ -97,7 +88,7 @@ def test_gnss_loss_and_fault_reach_the_detector_inputs() -> None:
 
 
 def test_launch_waiting_clamps_until_the_throw_when_launch_detection_is_on() -> None:
-    tr = throw_trace(duration_s=15.0).replace(meta={"launch_detection_on": True})
+    tr = throw_trace(duration_s=15.0).replace(launch_detection_on=True)
     di = build_detector_inputs(
         tr, sensor=SENSOR, airspeed_path="kalman", profile="px4-1.18", seed=0
     )
@@ -113,7 +104,7 @@ def test_launch_waiting_clamps_until_the_throw_when_launch_detection_is_on() -> 
     # px4-1.8 has no launch clamp; launch detection off: no clamp either
     di18 = build_detector_inputs(tr, sensor=SENSOR, airspeed_path="px4", profile="px4-1.8", seed=0)
     assert not di18.launch_waiting.any()
-    off = tr.replace(meta={"launch_detection_on": False})
+    off = tr.replace(launch_detection_on=False)
     di_off = build_detector_inputs(
         off, sensor=SENSOR, airspeed_path="px4", profile="px4-1.18", seed=0
     )

@@ -8,16 +8,11 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from fwland.metrics.per_run import (
-    Aggregator,
-    MetricSettings,
-    Truth,
-    aggregate_columns,
-    order_statistic,
-    recommend,
-    run_metrics,
-    wilson_interval,
-)
+from fwland.metrics.definitions import MetricSettings
+from fwland.metrics.fast import run_metrics
+from fwland.metrics.truth import Truth
+from fwland.study.aggregate import Aggregator, aggregate_columns, order_statistic, wilson_interval
+from fwland.study.recommend import recommend
 
 DT = 0.01
 T = np.round(np.arange(3000) * DT, 6)  # 0 .. 29.99 s at 100 Hz
@@ -234,12 +229,12 @@ def test_delay_statistics_use_only_runs_with_a_touchdown() -> None:
 
 
 def test_metrics_is_pure_core() -> None:
-    """fwland.metrics.per_run imports no jsbsim, click, matplotlib or tqdm (DESIGN: pure core)."""
+    """fwland.metrics imports no jsbsim, click, matplotlib or tqdm (DESIGN: pure core)."""
     import subprocess
     import sys
 
     code = (
-        "import sys, fwland.metrics.per_run\n"
+        "import sys, fwland.metrics.fast, fwland.metrics.reference\n"
         "print(','.join(m for m in ('jsbsim', 'click', 'matplotlib', 'tqdm') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

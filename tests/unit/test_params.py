@@ -87,7 +87,7 @@ def test_adding_a_profile_is_data(monkeypatch: pytest.MonkeyPatch) -> None:
     from fwland.core import profiles
     from fwland.detector.grid import run_grid
     from fwland.detector.reference import run_reference
-    from tests.unit.test_detector import cycles
+    from tests.helpers import cycles
 
     main = dataclasses.replace(profiles.PX4_1_18, name="px4-main", rotation_check=False)
     monkeypatch.setattr(profiles, "PROFILES", {**profiles.PROFILES, "px4-main": main})

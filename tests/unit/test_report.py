@@ -7,14 +7,13 @@ import math
 
 import numpy as np
 
-from fwland.metrics.per_run import POINT_METRICS, aggregate_columns
-from fwland.study.report import (
+from fwland.io.csvformat import fmt_int, fmt_metric, fmt_value
+from fwland.metrics.definitions import POINT_METRICS
+from fwland.study.aggregate import aggregate_columns
+from fwland.study.report_tables import (
     AGG_KEY_COLUMNS,
     CsvTable,
     aggregate_header,
-    fmt_int,
-    fmt_metric,
-    fmt_value,
     runs_header,
     summary_lines,
 )

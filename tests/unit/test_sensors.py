@@ -9,21 +9,20 @@ from multiprocessing import get_context
 
 import numpy as np
 import pytest
-from test_sensors_synth import constant_trace, rest_trace
 
 from fwland.core.errors import FwlandError
+from fwland.core.trace import RunKey
+from fwland.sensing.config import SensorConfig, fault_times
 from fwland.sensing.cycles import build_detector_inputs
-from fwland.sensing.estimation import RHO0_KG_M3, WINDOW_S, px4_airspeed
+from fwland.sensing.estimation import RHO0_KG_M3, WINDOW_S, px4_airspeed, window_average
 from fwland.sensing.sensors import (
-    PITOT_PRESETS,
-    SensorConfig,
     butterworth2_impulse,
-    fault_times,
     fir_steady,
     simulate_imu,
     simulate_pitot,
     simulate_velocity,
 )
+from tests.helpers import constant_trace, rest_trace, throw_trace
 
 REST = rest_trace(300.0)
 
@@ -45,10 +44,15 @@ def test_at_rest_scatter_follows_spec_5_2(sensor: str, spec_sigma_m_s: float | N
         assert 0.25 < sigma < 0.6
 
 
-def test_ms4525_window_noise_is_the_spec_filtered_figure() -> None:
-    # SPEC 5.2: raw ~4.6 Pa, filtered ~1.4 Pa.
-    assert PITOT_PRESETS["ms4525"].noise_pa == 4.6
-    assert SensorConfig().window_noise_pa(WINDOW_S) == pytest.approx(1.4, rel=0.05)
+def test_ms4525_noise_is_the_spec_raw_and_filtered_figure() -> None:
+    """SPEC 5.2: about 4.6 Pa per sample and 1.4 Pa after PX4's 50 ms average, measured on the
+    simulated samples at rest (and the computed window noise the Kalman filter uses agrees)."""
+    cfg = SensorConfig(pitot_offset_pa=0.0)
+    pitot = simulate_pitot(REST, cfg, seed=3)
+    assert float(np.std(pitot.dp_pa)) == pytest.approx(4.6, rel=0.03)
+    windows = window_average(pitot, 0.0, float(REST.t_s[-1]))
+    assert float(np.std(windows.dp_pa)) == pytest.approx(1.4, rel=0.05)
+    assert cfg.window_noise_pa(WINDOW_S) == pytest.approx(float(np.std(windows.dp_pa)), rel=0.03)
 
 
 @pytest.mark.parametrize(("b_pa", "expect_m_s"), [(1.0, 1.28), (4.5, 2.71)])
@@ -146,14 +150,12 @@ def test_changing_one_noise_leaves_the_other_streams_alone() -> None:
     )
     # ... and the seed and the draw keys do change the noise
     assert not np.array_equal(p0.dp_pa, simulate_pitot(REST, base, seed=10).dp_pa)
-    other_draw = REST.replace(meta={"airframe": "zagi", "scenario": "loiter", "draw_index": 1})
+    other_draw = REST.replace(key=RunKey("zagi", "loiter", 0, 1))
     assert not np.array_equal(p0.dp_pa, simulate_pitot(other_draw, base, seed=9).dp_pa)
 
 
 def _airspeed_of_draw(draw_index: int) -> np.ndarray:
-    tr = constant_trace(12.0, 20.0).replace(
-        meta={"airframe": "zagi", "scenario": "loiter", "draw_index": draw_index}
-    )
+    tr = constant_trace(12.0, 20.0).replace(key=RunKey("zagi", "loiter", 0, draw_index))
     di = build_detector_inputs(
         tr, sensor=SensorConfig(), airspeed_path="kalman", profile="px4-1.18", seed=4
     )
@@ -196,3 +198,10 @@ def test_unset_fault_start_is_drawn_inside_the_airborne_span() -> None:
     np.testing.assert_array_equal(
         full.dp_pa[np.isin(full.t_s, keep)], simulate_pitot(tr, shifted, seed=1).dp_pa
     )
+
+
+def test_synthetic_trace_is_consistent() -> None:
+    tr = throw_trace()
+    assert tr.n == 4001
+    assert tr.airspeed_true_m_s[-1] == 15.0
+    assert np.isclose(np.trapezoid(tr.f_x_m_s2, tr.t_s), 15.0, atol=1e-6)

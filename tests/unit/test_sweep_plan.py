@@ -8,7 +8,9 @@ from pathlib import Path
 import pytest
 
 from fwland.core.errors import FwlandError
-from fwland.study.sweep import SweepConfig, default_grid, plan_sweep, task_key
+from fwland.core.grid import parse_grid
+from fwland.core.trace import RunKey
+from fwland.study.plan import SweepConfig, default_grid, plan_sweep
 
 
 def test_default_grid_brackets_both_profiles_defaults() -> None:
@@ -25,7 +27,7 @@ def test_px4_default_is_appended_when_off_grid(tmp_path: Path) -> None:
         airframes=("zagi",),
         scenarios=("approach",),
         runs=2,
-        grid=("LNDFW_AIRSPD_MAX=4,8", "lndfw_veli_max=2,8"),
+        grid=parse_grid(["LNDFW_AIRSPD_MAX=4,8", "lndfw_veli_max=2,8"]),
         output_dir=str(tmp_path / "o"),
     )
     plan = plan_sweep(cfg)
@@ -36,8 +38,8 @@ def test_px4_default_is_appended_when_off_grid(tmp_path: Path) -> None:
     tasks = list(plan.tasks())
     assert [t.key for t in tasks] == ["zagi/approach/0", "zagi/approach/1"]
     assert pickle.loads(pickle.dumps(tasks[0])) == tasks[0]  # workers receive it pickled
-    rest = plan.tasks(skip=frozenset({task_key("zagi", "approach", 0)}))
-    assert next(rest).draw_index == 1
+    rest = plan.tasks(skip=frozenset({"zagi/approach/0"}))
+    assert next(rest).run == RunKey("zagi", "approach", 0, 1)
     assert not (tmp_path / "o").exists()  # planning writes nothing
 
 
@@ -56,7 +58,10 @@ def test_default_on_grid_is_not_duplicated(tmp_path: Path) -> None:
         ({"runs": 0}, "--runs 0"),
         ({"airspeed_path": "both2"}, "airspeed path"),
         (
-            {"grid": ("LNDFW_AIRSPD_MAX=2:4:1",), "set_values": ("LNDFW_AIRSPD_MAX=5",)},
+            {
+                "grid": {"LNDFW_AIRSPD_MAX": (2.0, 3.0, 4.0)},
+                "set_values": {"LNDFW_AIRSPD_MAX": 5.0},
+            },
             "both in --grid and in --set",
         ),
         ({"airframes": ("aerosonde",), "scenarios": ("hand_launch",)}, "none of the airframes"),

@@ -1,7 +1,7 @@
 """fwland.logs.ulog: reading PX4 logs and resampling them onto the detector's cycle clock (SPEC 10).
 
 The resampling tests build topics from plain arrays (no log file); the reading tests use the
-bundled real log tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg (skipped only if it is missing).
+bundled real log tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg (a missing or changed log fails).
 """
 
 from __future__ import annotations
@@ -13,10 +13,9 @@ import pytest
 
 from fwland.core.errors import FwlandError, InputFileError
 from fwland.logs import ulog
+from tests.helpers import corrupt_copy, real_log, recorded_sha256
 
-REPO = Path(__file__).resolve().parents[2]
-LOG = REPO / "tests" / "data" / "ulog" / "fw_f16_v1.11.3_takeoff.ulg"
-needs_log = pytest.mark.skipif(not LOG.is_file(), reason=f"bundled real log not found at {LOG}")
+LOG = real_log()
 
 
 def topics(
@@ -33,11 +32,13 @@ def topics(
     return ulog.LogTopics(lpos=lpos, accel=accel, gyro=gyro, **kw)
 
 
-def test_hold_gives_last_sample_and_its_age() -> None:
-    idx, age = ulog.hold(np.array([-0.1, 0.0, 0.05, 0.1, 0.25]), np.array([0.0, 0.1, 0.2]))
-    assert idx.tolist() == [-1, 0, 0, 1, 2]
-    assert age[0] == np.inf
-    np.testing.assert_allclose(age[1:], [0.0, 0.05, 0.0, 0.05])
+def test_held_gives_the_last_sample_and_its_smallest_possible_age() -> None:
+    tp = ulog.Topic("x", np.array([0.0, 0.1, 0.2]), {"v": np.array([1.0, 2.0, 3.0])})
+    h = ulog.held(tp, np.array([-0.1, 0.0, 0.05, 0.1, 0.25, 0.4]))
+    np.testing.assert_array_equal(h["v"], [np.nan, 1.0, 1.0, 2.0, 3.0, 3.0])
+    assert h["age_s"][0] == np.inf  # never received
+    # the logging interval (0.1 s) says nothing about the real age: age - interval, >= 0
+    np.testing.assert_allclose(h["age_s"][1:], [0.0, 0.0, 0.0, 0.0, 0.1])
 
 
 def test_10hz_topic_is_held_for_ten_100hz_cycles() -> None:
@@ -151,12 +152,9 @@ def test_missing_pyulog_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None
 
 @pytest.fixture(scope="module")
 def real() -> ulog.LogData:
-    if not LOG.is_file():
-        pytest.skip(f"bundled real log not found at {LOG}")
     return ulog.read_ulog(LOG)
 
 
-@needs_log
 def test_real_log_metadata(real: ulog.LogData) -> None:
     m = real.meta
     assert (m.px4_version, m.version_text, m.vehicle_type) == ((1, 11, 3), "v1.11.3", "fixed wing")
@@ -167,7 +165,6 @@ def test_real_log_metadata(real: ulog.LogData) -> None:
     assert any("sensor_combined" in n for n in m.notes)
 
 
-@needs_log
 def test_real_log_reference_and_topics(real: ulog.LogData) -> None:
     ref = real.reference
     assert ref.source == "vehicle_land_detected" and ref.initial_landed is True
@@ -178,7 +175,6 @@ def test_real_log_reference_and_topics(real: ulog.LogData) -> None:
     assert real.topics.airspeed.interval_s == pytest.approx(1.0, abs=0.01)
 
 
-@needs_log
 def test_truncated_log_is_refused_unless_allowed(tmp_path: Path) -> None:
     cut = tmp_path / "cut.ulg"
     cut.write_bytes(LOG.read_bytes()[:700_001])
@@ -189,12 +185,8 @@ def test_truncated_log_is_refused_unless_allowed(tmp_path: Path) -> None:
     assert data.topics.lpos.t_s[-1] < 30.0
 
 
-@needs_log
 def test_corrupt_and_foreign_files_are_refused(tmp_path: Path) -> None:
-    raw = bytearray(LOG.read_bytes())
-    raw[600_000:602_000] = b"\xab" * 2000
-    bad = tmp_path / "bad.ulg"
-    bad.write_bytes(bytes(raw))
+    bad = corrupt_copy(LOG, tmp_path / "bad.ulg")
     with pytest.raises(InputFileError, match="corrupt"):
         ulog.read_ulog(bad)
     txt = tmp_path / "notes.ulg"
@@ -296,3 +288,16 @@ def test_fallback_topics_are_used_and_noted() -> None:
     del tables[("sensor_combined", 0)]
     with pytest.raises(InputFileError, match="no acceleration in the log"):
         ulog._topics(Path("x.ulg"), tables, 0, [])
+
+
+def test_every_bundled_log_matches_its_recorded_sha256() -> None:
+    """tests/data/README.md records each log's SHA-256; the files must be those copies."""
+    import hashlib
+
+    from tests.helpers import DATA
+
+    logs = sorted(p.name for p in (DATA / "ulog").glob("*.ulg"))
+    assert len(logs) == 4
+    for name in logs:
+        digest = hashlib.sha256((DATA / "ulog" / name).read_bytes()).hexdigest()
+        assert digest == recorded_sha256(name), name

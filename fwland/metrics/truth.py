@@ -1,0 +1,86 @@
+"""The truth of one flight on the detector's time base (SPEC 7, 8): resampled truth columns and
+events (:func:`truth_at`), and the two helpers both metric forms share."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from fwland.core.arrays import hold_index
+from fwland.core.trace import Trace
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+IntArray = npt.NDArray[np.int64]
+
+
+@dataclass(frozen=True)
+class Truth:
+    """Ground truth on the detector's time base. Arrays ``(n,)``; events in s (nan: none)."""
+
+    t_s: FloatArray
+    on_ground: BoolArray
+    held: BoolArray
+    airborne: BoolArray
+    t_touchdown_s: float = math.nan
+    t_rest_s: float = math.nan
+    t_throw_s: float = math.nan
+    t_release_s: float = math.nan
+    failed_launch: bool = False
+
+    @property
+    def t_landing_ref_s(self) -> float:
+        """Touchdown; for a run that starts on the ground, rest (or the first sample if the
+        vehicle never settles, e.g. rocked by gusts); nan if neither."""
+        if math.isfinite(self.t_touchdown_s):
+            return self.t_touchdown_s
+        if self.on_ground.size and bool(self.on_ground[0]):
+            return self.t_rest_s if math.isfinite(self.t_rest_s) else float(self.t_s[0])
+        return math.nan
+
+    def flags(self) -> dict[str, Any]:
+        """Run-level subsets (:data:`RUN_FLAGS`); failed launches belong to none of them."""
+        ok = not self.failed_launch
+        return {
+            "has_touchdown": ok and math.isfinite(self.t_touchdown_s),
+            "has_rest": ok and math.isfinite(self.t_rest_s) and math.isfinite(self.t_landing_ref_s),
+            "has_landing": ok and math.isfinite(self.t_landing_ref_s),
+            "has_launch": ok and math.isfinite(self.t_release_s),
+            "failed_launch": self.failed_launch,
+        }
+
+
+def truth_at(trace: Trace, t_s: npt.ArrayLike) -> Truth:
+    """Resample the truth columns of ``trace`` to times ``t_s`` (last sample at or before)."""
+    t = np.asarray(t_s, dtype=np.float64)
+    idx = np.clip(hold_index(trace.t_s, t), 0, trace.n - 1)
+    return Truth(
+        t_s=t,
+        on_ground=trace.on_ground[idx],
+        held=trace.held[idx],
+        airborne=trace.airborne[idx],
+        t_touchdown_s=trace.t_touchdown_s,
+        t_rest_s=trace.t_rest_s,
+        t_throw_s=trace.t_throw_s,
+        t_release_s=trace.t_release_s,
+        failed_launch=trace.failed_launch,
+    )
+
+
+def cycle_dt(t_s: FloatArray) -> FloatArray:
+    """Duration each cycle stands for: t[i+1] - t[i]; the last one the median step."""
+    if t_s.size < 2:
+        return np.zeros_like(t_s)
+    d = np.diff(t_s)
+    return np.append(d, np.median(d))
+
+
+def flying_parked_at_end(landed: BoolArray, truth: Truth) -> BoolArray:
+    """Parked on the ground at the end of the run but not landed (the motor stays armed)."""
+    last = np.asarray(landed)[-1] if np.ndim(landed) == 2 else np.asarray(landed)
+    parked = bool(truth.on_ground[-1]) and not bool(truth.held[-1])
+    return parked & ~last

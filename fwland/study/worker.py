@@ -1,0 +1,134 @@
+"""The worker of a sweep: one simulation point -> compact per-point metrics (issue 5 tiers).
+
+:func:`run_sim_point` runs in a worker process: it draws and flies the run (tier 1, JSBSim),
+then per airspeed path the sensors and estimation (tier 2, :mod:`fwland.sensing`), the whole
+detector grid at once (tier 3, :func:`fwland.detector.grid.run_grid`) and the metrics
+(:func:`fwland.metrics.fast.run_metrics`). It returns a JSON-able record with only the
+per-point metric arrays; :func:`outcome_record` is what the run store keeps of a finished task
+(also of a failed one: the draw values are recorded either way).
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from fwland.core.params import ParamSet, make_params
+from fwland.core.trace import Trace
+from fwland.detector.grid import run_grid
+from fwland.metrics.definitions import (
+    BOOL_METRICS,
+    COUNT_METRICS,
+    POINT_METRICS,
+    RUN_FLAGS,
+    RunMetrics,
+)
+from fwland.metrics.fast import run_metrics
+from fwland.metrics.truth import truth_at
+from fwland.sensing.config import SensorConfig
+from fwland.sensing.cycles import build_detector_inputs
+from fwland.sim.scenarios import draw_scenario
+from fwland.sim.simulator import simulate
+from fwland.study.executors import TaskFailure
+from fwland.study.faults import maybe_inject
+from fwland.study.plan import SimTask
+
+
+def metrics_record(m: RunMetrics) -> dict[str, list[float]]:
+    """Per-point metric arrays as plain float lists (exact in JSON)."""
+    return {name: np.asarray(getattr(m, name), dtype=np.float64).tolist() for name in POINT_METRICS}
+
+
+def record_metrics(rec: Mapping[str, Any], path: str) -> RunMetrics:
+    """Inverse of :func:`metrics_record` for one airspeed path of a run record."""
+    arrays = rec["metrics"][path]
+    kw: dict[str, Any] = {}
+    for name in POINT_METRICS:
+        a = np.asarray(arrays[name], dtype=np.float64)
+        if name in BOOL_METRICS:
+            kw[name] = a.astype(bool)
+        elif name in COUNT_METRICS:
+            kw[name] = a.astype(np.int64)
+        else:
+            kw[name] = a
+    kw.update({f: bool(rec["flags"][f]) for f in RUN_FLAGS})
+    return RunMetrics(**kw)
+
+
+@functools.lru_cache(maxsize=4)
+def _points(
+    profile: str,
+    base_values: tuple[tuple[str, float], ...],
+    names: tuple[str, ...],
+    point_values: tuple[tuple[float, ...], ...],
+) -> tuple[ParamSet, tuple[ParamSet, ...]]:
+    """(base ParamSet, point ParamSets), built once per worker process."""
+    base = make_params(profile, dict(base_values))
+    points = tuple(base.with_values(dict(zip(names, v, strict=True))) for v in point_values)
+    return base, points
+
+
+def evaluate_trace(
+    trace: Trace,
+    points: Sequence[ParamSet],
+    *,
+    sensor: SensorConfig,
+    airspeed_path: str,
+    profile: str,
+    seed: int,
+    base: ParamSet | None = None,
+) -> RunMetrics:
+    """Tiers 2 and 3 on one simulated trace: sensors/estimation -> detector grid -> metrics.
+
+    ``points``: ParamSets of one profile; returns metrics with arrays ``(len(points),)``.
+    """
+    inputs = build_detector_inputs(
+        trace,
+        sensor=sensor,
+        airspeed_path=airspeed_path,
+        profile=profile,
+        seed=seed,
+        params=base if base is not None else points[0],
+    )
+    grid = run_grid(inputs, points)
+    truth = truth_at(trace, np.asarray(grid.t_s))
+    disarm = np.array([float(p["COM_DISARM_LAND"]) for p in points])
+    return run_metrics(truth, grid, disarm)
+
+
+def run_sim_point(task: SimTask) -> dict[str, Any]:
+    """Simulate one draw, then per airspeed path: sensors -> detector grid -> metrics."""
+
+    t0 = time.perf_counter()
+    maybe_inject(task.key)
+    base, points = _points(task.profile, task.base_values, task.grid_names, task.point_values)
+    run = task.run
+    trace = simulate(draw_scenario(run.airframe, run.scenario, run.seed, run.draw_index))
+    out: dict[str, Any] = {"flags": {}, "metrics": {}}
+    for path in task.airspeed_paths:
+        m = evaluate_trace(
+            trace,
+            points,
+            sensor=task.sensor,
+            airspeed_path=path,
+            profile=task.profile,
+            seed=run.seed,
+            base=base,
+        )
+        out["flags"] = {f: bool(getattr(m, f)) for f in RUN_FLAGS}
+        out["metrics"][path] = metrics_record(m)
+    out["elapsed_s"] = time.perf_counter() - t0
+    return out
+
+
+def outcome_record(task: SimTask, outcome: Any) -> dict[str, Any]:
+    """The run-store record of a finished task (a result dict or a TaskFailure)."""
+    run = task.run
+    draw = draw_scenario(run.airframe, run.scenario, run.seed, run.draw_index).flat()
+    if isinstance(outcome, TaskFailure):
+        return {"status": "failed", "failure_reason": str(outcome), "draw": draw}
+    return {"status": "ok", "failure_reason": "", "draw": draw, **outcome}
