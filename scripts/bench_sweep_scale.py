@@ -99,7 +99,8 @@ def _noop(x: int) -> int:
 
 def executor_overhead_figures(n_tasks: int = 400) -> dict[str, float]:
     """Per-task overhead (ms) of each executor on trivial tasks, and dask cluster start-up."""
-    from fwland.study.executors import DaskExecutor, ProcessExecutor
+    from fwland.study.dask_pool import DaskExecutor
+    from fwland.study.process_pool import ProcessExecutor
 
     out: dict[str, float] = {}
     with ProcessExecutor(2) as pool:

@@ -39,6 +39,7 @@ from typing import Any
 from fwland import __version__
 from fwland.core.errors import FwlandError, InputFileError
 from fwland.io.atomic import atomic_write_text, fsync_dir
+from fwland.io.jsonsafe import json_safe
 
 STORE_DIR = ".fwland-runs"
 MANIFEST_NAME = "manifest.json"
@@ -50,28 +51,9 @@ FORMAT_VERSION = 1
 MAX_LISTED_DIFFERENCES = 4
 
 
-def _json_default(obj: Any) -> Any:
-    """JSON for numpy scalars/arrays, tuples-as-lists, Paths and sets (sorted)."""
-    import numpy as np
-
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.floating):
-        return float(obj)
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, os.PathLike):
-        return os.fspath(obj)
-    if isinstance(obj, set | frozenset):
-        return sorted(obj)
-    raise TypeError(f"cannot store {type(obj).__name__} in a run record")
-
-
 def dumps(obj: Any) -> str:
     """Compact, deterministic JSON (key order kept, exact floats, NaN/inf allowed)."""
-    return json.dumps(obj, default=_json_default, separators=(",", ":"), ensure_ascii=False)
+    return json.dumps(json_safe(obj, finite_only=False), separators=(",", ":"), ensure_ascii=False)
 
 
 def normalize_settings(settings: Mapping[str, Any]) -> dict[str, Any]:

@@ -33,9 +33,9 @@ from fwland.sensing.config import SensorConfig
 from fwland.sensing.cycles import build_detector_inputs
 from fwland.sim.scenarios import draw_scenario
 from fwland.sim.simulator import simulate
-from fwland.study.executors import TaskFailure
 from fwland.study.faults import maybe_inject
 from fwland.study.plan import SimTask
+from fwland.study.tasks import TaskFailure
 
 
 def metrics_record(m: RunMetrics) -> dict[str, list[float]]:

@@ -12,7 +12,9 @@ import pytest
 pytest.importorskip("distributed")
 
 from fwland.core.errors import FwlandError
-from fwland.study.executors import DaskExecutor, ProcessExecutor, TaskFailure
+from fwland.study.dask_pool import DaskExecutor
+from fwland.study.process_pool import ProcessExecutor
+from fwland.study.tasks import TaskFailure
 from tests.helpers import (
     always_die,
     die_on_first_attempt,

@@ -13,13 +13,9 @@ from pathlib import Path
 import pytest
 
 from fwland.core.errors import FwlandError
-from fwland.study.executors import (
-    ProcessExecutor,
-    SerialExecutor,
-    TaskFailure,
-    call_captured,
-    make_executor,
-)
+from fwland.study.executors import SerialExecutor, make_executor
+from fwland.study.process_pool import ProcessExecutor
+from fwland.study.tasks import TaskFailure, call_captured
 from tests.helpers import (
     REPO,
     always_die,

@@ -6,8 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from fwland.study.executors import ProcessExecutor, TaskFailure
 from fwland.study.faults import FAULT_DIR_ENV, FAULT_ENV, injected_fault, maybe_inject
+from fwland.study.process_pool import ProcessExecutor
+from fwland.study.tasks import TaskFailure
 
 
 def test_off_unless_the_variable_is_set(monkeypatch: pytest.MonkeyPatch) -> None:
