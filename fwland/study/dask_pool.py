@@ -48,7 +48,6 @@ def _check_remote_workers(client: Any, scheduler: str) -> None:
     """Every worker of a remote cluster runs this fwland version (else each run would fail)."""
     from fwland import __version__  # read now, not at import: the version this client runs
 
-
     def probe() -> str:  # nested: cloudpickle sends it by value, so a worker without fwland
         try:  # answers instead of failing to unpickle it
             import fwland
