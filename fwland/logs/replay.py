@@ -31,7 +31,7 @@ from fwland.core.profiles import DEFAULT_PROFILE, Profile, get_profile
 from fwland.detector.grid import run_grid
 from fwland.detector.inputs import DetectorInputs
 from fwland.detector.reference import run_reference
-from fwland.logs import ulog
+from fwland.logs import topics, ulog
 
 #: Default match tolerance (s): local position is logged at 10 Hz (0.1 s input lag at most),
 #: plus cycle phase (0.01 s) and margin for a filter crossing shifted by the held input.
@@ -79,14 +79,14 @@ class Match:
 class ReplayResult:
     """Everything one replay produced (see :func:`replay`)."""
 
-    log: ulog.LogData
+    log: topics.LogData
     profile: Profile
     profile_reason: str
     params: ParamSet
     param_origins: tuple[ParamOrigin, ...]
     inputs: DetectorInputs
     output: Any  # fwland.detector.model.DetectorOutput
-    transitions: tuple[ulog.Transition, ...]
+    transitions: tuple[topics.Transition, ...]
     matches: tuple[Match, ...]
     tolerance_s: float
     logged_landed: npt.NDArray[np.float64]  # reference held at the cycle times (nan: unknown)
@@ -103,7 +103,7 @@ class ReplayResult:
 # --------------------------------------------------------------------------- profile, params
 
 
-def choose_profile(meta: ulog.LogMeta, requested: str = "auto") -> tuple[Profile, str]:
+def choose_profile(meta: topics.LogMeta, requested: str = "auto") -> tuple[Profile, str]:
     """The profile for a log, and a one-line reason (SPEC 10).
 
     ``requested`` other than ``"auto"`` is used as given. Auto: LNDFW_TRIG_TIME exists from v1.14
@@ -133,7 +133,7 @@ def choose_profile(meta: ulog.LogMeta, requested: str = "auto") -> tuple[Profile
 
 
 def log_params(
-    meta: ulog.LogMeta, profile: Profile, overrides: Mapping[str, float]
+    meta: topics.LogMeta, profile: Profile, overrides: Mapping[str, float]
 ) -> tuple[ParamSet, tuple[ParamOrigin, ...], tuple[str, ...]]:
     """The detector parameters: the log's LNDFW_*/COM_DISARM_* values, then ``overrides``.
 
@@ -207,11 +207,11 @@ def replay(
     )
     params, origins, pnotes = log_params(log.meta, prof, dict(overrides or {}))
     axes = validate_grid(grid, prof.name) if grid else {}
-    inputs = ulog.resample(
+    inputs = topics.resample(
         log.topics, prof.rate_hz, physical_airspeed_only=prof.name not in _NO_SOURCE_CHECK
     )
     out = run_reference(inputs, params)
-    trs = ulog.transitions_from_series(out.t_s, out.landed, "fwland")
+    trs = topics.transitions_from_series(out.t_s, out.landed, "fwland")
     logged = logged_landed_at(log.reference, inputs.t_s)
     matches = compare(log.reference, trs, tolerance_s, t0_s=float(inputs.t_s[0]))
     matches = tuple(_with_cause(m, inputs, out, params, prof, log.topics) for m in matches)
@@ -231,7 +231,7 @@ def replay(
     )  # fmt: skip
 
 
-def _launch_notes(log: ulog.LogData, prof: Profile, params: ParamSet) -> tuple[str, ...]:
+def _launch_notes(log: topics.LogData, prof: Profile, params: ParamSet) -> tuple[str, ...]:
     """Say how the launch clamp (SPEC 2.2 step 2) was reconstructed, when it matters."""
     if not prof.launch_clamp or not params.get("FW_LAUN_DETCN_ON", 0.0):
         return ()
@@ -243,7 +243,7 @@ def _launch_notes(log: ulog.LogData, prof: Profile, params: ParamSet) -> tuple[s
     )
 
 
-def logged_landed_at(ref: ulog.LogReference, t_s: npt.NDArray[np.float64]) -> Any:
+def logged_landed_at(ref: topics.LogReference, t_s: npt.NDArray[np.float64]) -> Any:
     """The logged landed state (1.0 / 0.0) held at ``t_s``; nan where the log says nothing."""
     if ref.initial_landed is None:
         return np.full(t_s.shape, np.nan)
@@ -253,8 +253,8 @@ def logged_landed_at(ref: ulog.LogReference, t_s: npt.NDArray[np.float64]) -> An
 
 
 def compare(
-    ref: ulog.LogReference,
-    reconstructed: Sequence[ulog.Transition],
+    ref: topics.LogReference,
+    reconstructed: Sequence[topics.Transition],
     tolerance_s: float,
     *,
     t0_s: float = 0.0,
@@ -318,7 +318,7 @@ _FEEDS = {"F_as": "airspeed", "F_xy": "lpos", "F_z": "lpos", "F_acc": "accel", "
 
 def _with_cause(
     m: Match, inputs: DetectorInputs, out: Any, params: ParamSet, prof: Profile,
-    topics: ulog.LogTopics,
+    topics: topics.LogTopics,
 ) -> Match:  # fmt: skip
     """Name the filter that caused a reconstructed transition, and its input's logged rate."""
     if m.replay_s is None:
@@ -349,7 +349,7 @@ def grid_rows(
     gout: Any,
     grid: Mapping[str, Sequence[float]],
     logged: npt.NDArray[np.float64],
-    ref: ulog.LogReference,
+    ref: topics.LogReference,
     tol_s: float = DEFAULT_TOLERANCE_S,
     cause: Callable[[int, ParamSet], str] | None = None,
 ) -> tuple[dict[str, Any], ...]:
@@ -368,7 +368,7 @@ def grid_rows(
     rows = []
     for p, point in enumerate(gout.points):
         landed = np.asarray(gout.landed[:, p], bool)
-        trs = ulog.transitions_from_series(t, landed, "grid")
+        trs = topics.transitions_from_series(t, landed, "grid")
         takeoffs = [tr.t_s for tr in trs if not tr.landed]
         first = takeoffs[0] if takeoffs else math.nan
         false_iv = false_landed_intervals(t, landed, logged, ref, tol_s)
@@ -396,7 +396,7 @@ def false_landed_intervals(
     t: npt.NDArray[np.float64],
     landed: BoolArray,
     logged: npt.NDArray[np.float64],
-    ref: ulog.LogReference,
+    ref: topics.LogReference,
     tol_s: float,
 ) -> list[tuple[float, float]]:
     """[start, end) of each reconstructed landed period that *began* while the log says flying.

@@ -16,6 +16,7 @@ from fwland.core.errors import FwlandError
 from fwland.core.params import make_params
 from fwland.detector.reference import run_reference
 from fwland.logs import replay, replay_files, ulog
+from fwland.logs import topics as tp
 from tests.helpers import real_log
 
 LOG = real_log()
@@ -111,25 +112,25 @@ def test_outputs_are_written_and_detector_inputs_round_trip(
 # --------------------------------------------------------------------------- synthetic
 
 
-def synthetic(lpos_end_s: float | None = None, t_end_s: float = 10.0) -> ulog.LogTopics:
+def synthetic(lpos_end_s: float | None = None, t_end_s: float = 10.0) -> tp.LogTopics:
     """10 Hz local position: at rest until 1 s, then 5 m/s north; 10 Hz airspeed 0; IMU at rest
     at 200 Hz. Optionally the local position stops at ``lpos_end_s``."""
     t_l = np.round(np.arange(0.0, (lpos_end_s or t_end_s) + 1e-9, 0.1), 6)
     vx = np.where(t_l >= 1.0, 5.0, 0.0)
     t_i = np.round(np.arange(0.0, t_end_s + 1e-9, 0.005), 6)
     z = np.zeros_like(t_i)
-    return ulog.LogTopics(
-        lpos=ulog.Topic("lpos", t_l, {"vx": vx, "vy": 0 * vx, "vz": 0 * vx}),
-        accel=ulog.Topic("accel", t_i, {"x": z, "y": z, "z": z - 9.81}),
-        gyro=ulog.Topic("gyro", t_i, {"x": z, "y": z, "z": z}),
-        airspeed=ulog.Topic("aspd", t_l, {"tas": 0 * vx}),
+    return tp.LogTopics(
+        lpos=tp.Topic("lpos", t_l, {"vx": vx, "vy": 0 * vx, "vz": 0 * vx}),
+        accel=tp.Topic("accel", t_i, {"x": z, "y": z, "z": z - 9.81}),
+        gyro=tp.Topic("gyro", t_i, {"x": z, "y": z, "z": z}),
+        airspeed=tp.Topic("aspd", t_l, {"tas": 0 * vx}),
     )
 
 
 def test_10hz_topic_held_at_100hz_gives_the_100hz_filter_trajectory() -> None:
     """F_xy must take one 0.97/0.03 step per 100 Hz cycle on the held value, not one per
     logged 10 Hz sample (SPEC 10): after the 1 s step to 5 m/s, F_xy(k) = 5 (1 - 0.97^(k+1))."""
-    inp = ulog.resample(synthetic(), 100.0, physical_airspeed_only=False)
+    inp = tp.resample(synthetic(), 100.0, physical_airspeed_only=False)
     out = run_reference(inp, make_params("px4-1.11"))
     i0 = int(np.searchsorted(inp.t_s, 1.0))
     k = np.arange(inp.n - i0)
@@ -146,12 +147,12 @@ def test_stale_local_position_trips_the_timeout_and_lands() -> None:
     topics = synthetic()
     t_l = np.append(np.round(np.arange(0.0, 4.85, 0.1), 6), 4.995)  # stops after 4.995 s
     z = np.zeros_like(t_l)
-    lpos = ulog.Topic("lpos", t_l, {"vx": z + 20.0, "vy": z, "vz": z})
-    inp = ulog.resample(
-        ulog.LogTopics(lpos, topics.accel, topics.gyro), 100.0, physical_airspeed_only=False
+    lpos = tp.Topic("lpos", t_l, {"vx": z + 20.0, "vy": z, "vz": z})
+    inp = tp.resample(
+        tp.LogTopics(lpos, topics.accel, topics.gyro), 100.0, physical_airspeed_only=False
     )
     out = run_reference(inp, make_params("px4-1.11", {"COM_DISARM_LAND": -1}))
-    trs = ulog.transitions_from_series(out.t_s, out.landed, "x")
+    trs = tp.transitions_from_series(out.t_s, out.landed, "x")
     assert [tr.kind for tr in trs] == ["takeoff", "landing"]
     raw_from = inp.t_s[np.flatnonzero(inp.lpos_age_s > 1.0)[0]]
     assert raw_from == pytest.approx(6.10)  # age = t - 4.995 - 0.1 > 1 s
@@ -160,12 +161,12 @@ def test_stale_local_position_trips_the_timeout_and_lands() -> None:
 
 
 def test_compare_matches_nearest_and_reports_missed_and_extra() -> None:
-    ref = ulog.LogReference(
+    ref = tp.LogReference(
         "vehicle_land_detected", True,
-        (ulog.Transition(10.0, False, "log"), ulog.Transition(50.0, True, "log")),
+        (tp.Transition(10.0, False, "log"), tp.Transition(50.0, True, "log")),
         np.array([0.0, 10.0, 50.0]), np.array([1.0, 0.0, 1.0]),
     )  # fmt: skip
-    T = ulog.Transition
+    T = tp.Transition
     rows = replay.compare(ref, [T(10.2, False, "r"), T(48.0, True, "r")], 0.3)
     assert [(m.kind, m.logged_s, m.replay_s, m.ok, m.cause) for m in rows] == [
         ("takeoff", 10.0, 10.2, True, ""),
@@ -181,14 +182,14 @@ def test_compare_matches_nearest_and_reports_missed_and_extra() -> None:
 
 
 def test_log_that_starts_flying_does_not_count_the_boot_takeoff() -> None:
-    ref = ulog.LogReference("vehicle_land_detected", False, (), np.array([0.0]), np.array([0.0]))
-    rows = replay.compare(ref, [ulog.Transition(0.3, False, "r")], 0.3, t0_s=0.1)
+    ref = tp.LogReference("vehicle_land_detected", False, (), np.array([0.0]), np.array([0.0]))
+    rows = replay.compare(ref, [tp.Transition(0.3, False, "r")], 0.3, t0_s=0.1)
     assert len(rows) == 1 and rows[0].ok and rows[0].cause.startswith("boot")
 
 
 def test_choose_profile_from_version_and_parameters() -> None:
-    def meta(version: tuple[int, int, int] | None, *names: str) -> ulog.LogMeta:
-        return ulog.LogMeta(
+    def meta(version: tuple[int, int, int] | None, *names: str) -> tp.LogMeta:
+        return tp.LogMeta(
             "x.ulg", version, "v?", "hw", "fixed wing", 1.0, dict.fromkeys(names, 1.0)
         )
 
@@ -219,9 +220,9 @@ def test_running_the_filters_at_the_wrong_rate_misses_the_tolerance() -> None:
     params = make_params("px4-1.11", {"LNDFW_VEL_Z_MAX": 3.0})
     late = {}
     for rate_hz in (10.0, 50.0, 100.0):
-        inp = ulog.resample(data.topics, rate_hz, physical_airspeed_only=False)
+        inp = tp.resample(data.topics, rate_hz, physical_airspeed_only=False)
         out = run_reference(inp, params)
-        (tr,) = ulog.transitions_from_series(out.t_s, out.landed, "x")
+        (tr,) = tp.transitions_from_series(out.t_s, out.landed, "x")
         late[rate_hz] = tr.t_s - LOGGED_TAKEOFF_S
     assert late[10.0] == pytest.approx(2.25, abs=0.05)
     assert late[50.0] == pytest.approx(0.39, abs=0.02)

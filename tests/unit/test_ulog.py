@@ -12,29 +12,28 @@ import numpy as np
 import pytest
 
 from fwland.core.errors import FwlandError, InputFileError
+from fwland.logs import topics as tp
 from fwland.logs import ulog
 from tests.helpers import corrupt_copy, real_log, recorded_sha256
 
 LOG = real_log()
 
 
-def topics(
-    t_end_s: float = 10.0, lpos_end_s: float | None = None, **kw: ulog.Topic
-) -> ulog.LogTopics:
+def topics(t_end_s: float = 10.0, lpos_end_s: float | None = None, **kw: tp.Topic) -> tp.LogTopics:
     """Synthetic log: 10 Hz local position (vx = 0 until 1 s, then 5 m/s), 200 Hz IMU at rest."""
     t_l = np.round(np.arange(0.0, (lpos_end_s or t_end_s) + 1e-9, 0.1), 6)
     vx = np.where(t_l >= 1.0, 5.0, 0.0)
-    lpos = ulog.Topic("lpos", t_l, {"vx": vx, "vy": 0 * vx, "vz": 0 * vx})
+    lpos = tp.Topic("lpos", t_l, {"vx": vx, "vy": 0 * vx, "vz": 0 * vx})
     t_i = np.round(np.arange(0.0, t_end_s + 1e-9, 0.005), 6)
     z = np.zeros_like(t_i)
-    accel = ulog.Topic("accel", t_i, {"x": z, "y": z, "z": z - 9.81})
-    gyro = ulog.Topic("gyro", t_i, {"x": z, "y": z, "z": z})
-    return ulog.LogTopics(lpos=lpos, accel=accel, gyro=gyro, **kw)
+    accel = tp.Topic("accel", t_i, {"x": z, "y": z, "z": z - 9.81})
+    gyro = tp.Topic("gyro", t_i, {"x": z, "y": z, "z": z})
+    return tp.LogTopics(lpos=lpos, accel=accel, gyro=gyro, **kw)
 
 
 def test_held_gives_the_last_sample_and_its_smallest_possible_age() -> None:
-    tp = ulog.Topic("x", np.array([0.0, 0.1, 0.2]), {"v": np.array([1.0, 2.0, 3.0])})
-    h = ulog.held(tp, np.array([-0.1, 0.0, 0.05, 0.1, 0.25, 0.4]))
+    topic = tp.Topic("x", np.array([0.0, 0.1, 0.2]), {"v": np.array([1.0, 2.0, 3.0])})
+    h = tp.held(topic, np.array([-0.1, 0.0, 0.05, 0.1, 0.25, 0.4]))
     np.testing.assert_array_equal(h["v"], [np.nan, 1.0, 1.0, 2.0, 3.0, 3.0])
     assert h["age_s"][0] == np.inf  # never received
     # the logging interval (0.1 s) says nothing about the real age: age - interval, >= 0
@@ -42,7 +41,7 @@ def test_held_gives_the_last_sample_and_its_smallest_possible_age() -> None:
 
 
 def test_10hz_topic_is_held_for_ten_100hz_cycles() -> None:
-    inp = ulog.resample(topics(), 100.0)
+    inp = tp.resample(topics(), 100.0)
     assert inp.n == 1001
     np.testing.assert_allclose(np.diff(inp.t_s), 0.01)
     vx = inp.vx_m_s
@@ -55,15 +54,15 @@ def test_10hz_topic_is_held_for_ten_100hz_cycles() -> None:
 
 
 def test_cycle_clock_is_anchored_at_the_first_local_position_and_waits_for_the_imu() -> None:
-    tp = topics()
-    late_gyro = ulog.Topic("gyro", tp.gyro.t_s + 0.033, dict(tp.gyro.values))
-    t = ulog.cycle_clock(ulog.LogTopics(tp.lpos, tp.accel, late_gyro), 100.0)
+    log = topics()
+    late_gyro = tp.Topic("gyro", log.gyro.t_s + 0.033, dict(log.gyro.values))
+    t = tp.cycle_clock(tp.LogTopics(log.lpos, log.accel, late_gyro), 100.0)
     assert t[0] == pytest.approx(0.04)  # first grid point after the gyro's first sample
     assert t[-1] == pytest.approx(10.03)  # last sample of any required topic
 
 
 def test_stale_local_position_age_grows_after_the_topic_stops() -> None:
-    inp = ulog.resample(topics(lpos_end_s=5.0), 100.0)
+    inp = tp.resample(topics(lpos_end_s=5.0), 100.0)
     # last sample at 5.0 s, logging interval 0.1 s: age = t - 5.0 - 0.1 once past 5.1 s
     i = np.searchsorted(inp.t_s, 7.0)
     assert inp.lpos_age_s[i] == pytest.approx(1.9)
@@ -73,8 +72,8 @@ def test_stale_local_position_age_grows_after_the_topic_stops() -> None:
 
 def test_stale_airspeed_becomes_invalid_one_interval_after_the_timeout() -> None:
     t_a = np.arange(0.0, 4.01, 1.0)  # 1 Hz airspeed that stops at 4 s
-    asp = ulog.Topic("aspd", t_a, {"tas": np.full(t_a.shape, 3.0)})
-    inp = ulog.resample(topics(airspeed=asp), 100.0)
+    asp = tp.Topic("aspd", t_a, {"tas": np.full(t_a.shape, 3.0)})
+    inp = tp.resample(topics(airspeed=asp), 100.0)
     # staleness (age - 1 s interval) exceeds the 1 s timeout after 4 + 1 + 1 = 6 s
     assert np.all(inp.airspeed_valid[inp.t_s < 5.995])
     assert not np.any(inp.airspeed_valid[inp.t_s > 6.005])
@@ -84,36 +83,36 @@ def test_airspeed_nan_and_source_validity() -> None:
     t_a = np.arange(0.0, 10.01, 0.1)
     tas = np.where((t_a > 2.95) & (t_a < 4.05), np.nan, 7.0)
     src = np.where(t_a > 6.95, 0.0, 1.0)  # ground-minus-wind from 7 s: not a physical sensor
-    asp = ulog.Topic("aspd", t_a, {"tas": tas, "physical": src})
-    inp = ulog.resample(topics(airspeed=asp), 100.0)
+    asp = tp.Topic("aspd", t_a, {"tas": tas, "physical": src})
+    inp = tp.resample(topics(airspeed=asp), 100.0)
     at = lambda t: bool(inp.airspeed_valid[np.searchsorted(inp.t_s, t)])  # noqa: E731
     assert at(2.5) and not at(3.5) and at(5.0) and not at(8.0)
-    inp_any = ulog.resample(topics(airspeed=asp), 100.0, physical_airspeed_only=False)
+    inp_any = tp.resample(topics(airspeed=asp), 100.0, physical_airspeed_only=False)
     assert bool(inp_any.airspeed_valid[np.searchsorted(inp_any.t_s, 8.0)])
 
 
 def test_no_airspeed_topic_means_invalid_airspeed_every_cycle() -> None:
-    inp = ulog.resample(topics(), 100.0)
+    inp = tp.resample(topics(), 100.0)
     assert not inp.airspeed_valid.any() and np.isnan(inp.airspeed_m_s).all()
 
 
 def test_armed_is_held_and_false_before_its_first_sample() -> None:
-    arm = ulog.Topic("armed", np.array([0.5, 3.0]), {"armed": np.array([1.0, 0.0])})
-    inp = ulog.resample(topics(armed=arm), 100.0)
+    arm = tp.Topic("armed", np.array([0.5, 3.0]), {"armed": np.array([1.0, 0.0])})
+    inp = tp.resample(topics(armed=arm), 100.0)
     t = inp.t_s
     assert not inp.armed[t < 0.5].any()
     assert inp.armed[(t >= 0.5) & (t < 3.0)].all() and not inp.armed[t >= 3.0].any()
-    assert ulog.resample(topics(), 100.0).armed.all()  # no arming topic: armed throughout
+    assert tp.resample(topics(), 100.0).armed.all()  # no arming topic: armed throughout
 
 
 def test_transitions_from_series() -> None:
-    trs = ulog.transitions_from_series(np.arange(5.0), [1, 1, 0, 0, 1], "x")
+    trs = tp.transitions_from_series(np.arange(5.0), [1, 1, 0, 0, 1], "x")
     assert [(tr.t_s, tr.kind) for tr in trs] == [(2.0, "takeoff"), (4.0, "landing")]
 
 
 def test_topic_rejects_mismatched_shapes() -> None:
     with pytest.raises(ValueError, match=r"Topic bad\.vx has shape \(2,\), t_s has shape \(3,\)"):
-        ulog.Topic("bad", np.arange(3.0), {"vx": np.zeros(2)})
+        tp.Topic("bad", np.arange(3.0), {"vx": np.zeros(2)})
 
 
 def test_version_decoding() -> None:
@@ -151,11 +150,11 @@ def test_missing_pyulog_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None
 
 
 @pytest.fixture(scope="module")
-def real() -> ulog.LogData:
+def real() -> tp.LogData:
     return ulog.read_ulog(LOG)
 
 
-def test_real_log_metadata(real: ulog.LogData) -> None:
+def test_real_log_metadata(real: tp.LogData) -> None:
     m = real.meta
     assert (m.px4_version, m.version_text, m.vehicle_type) == ((1, 11, 3), "v1.11.3", "fixed wing")
     assert "LNDFW_TRIG_TIME" not in m.params
@@ -165,7 +164,7 @@ def test_real_log_metadata(real: ulog.LogData) -> None:
     assert any("sensor_combined" in n for n in m.notes)
 
 
-def test_real_log_reference_and_topics(real: ulog.LogData) -> None:
+def test_real_log_reference_and_topics(real: tp.LogData) -> None:
     ref = real.reference
     assert ref.source == "vehicle_land_detected" and ref.initial_landed is True
     assert [(round(tr.t_s, 3), tr.kind) for tr in ref.transitions] == [(52.485, "takeoff")]
@@ -206,9 +205,9 @@ def test_launch_detection_status_drives_launch_waiting() -> None:
     }
     launch = ulog._launch(tables, 0)
     assert launch is not None
-    inp = ulog.resample(topics(launch=launch), 100.0)
+    inp = tp.resample(topics(launch=launch), 100.0)
     assert inp.launch_waiting[inp.t_s < 2.0].all() and not inp.launch_waiting[inp.t_s >= 2.0].any()
-    assert not ulog.resample(topics(), 100.0).launch_waiting.any()
+    assert not tp.resample(topics(), 100.0).launch_waiting.any()
 
 
 def test_importing_ulog_and_replay_loads_neither_pyulog_nor_matplotlib() -> None:
@@ -272,11 +271,11 @@ def test_fallback_topics_are_used_and_noted() -> None:
         ("airspeed", 0): _table(t, true_airspeed_m_s=[1.0, 2.0, 3.0]),
     }
     notes: list[str] = []
-    tp = ulog._topics(Path("x.ulg"), tables, 0, notes)
-    assert tp.accel.source == "sensor_combined.accelerometer_m_s2"
-    assert tp.gyro.source == "sensor_combined.gyro_rad"
-    assert tp.armed is not None and tp.armed.values["armed"].tolist() == [0.0, 1.0, 1.0]
-    assert tp.airspeed is not None and tp.airspeed.source == "airspeed.true_airspeed_m_s"
+    log = ulog._topics(Path("x.ulg"), tables, 0, notes)
+    assert log.accel.source == "sensor_combined.accelerometer_m_s2"
+    assert log.gyro.source == "sensor_combined.gyro_rad"
+    assert log.armed is not None and log.armed.values["armed"].tolist() == [0.0, 1.0, 1.0]
+    assert log.airspeed is not None and log.airspeed.source == "airspeed.true_airspeed_m_s"
     joined = " | ".join(notes)
     for phrase in (
         "vehicle_acceleration not logged",
