@@ -27,6 +27,8 @@ import os
 import signal
 from pathlib import Path
 
+from fwland.sim.errors import SimulationDiverged
+
 FAULT_ENV = "FWLAND_TEST_FAULT"
 FAULT_DIR_ENV = "FWLAND_TEST_FAULT_DIR"
 FAULT_KINDS = ("diverge", "raise", "exit", "exit_once", "kill")
@@ -48,8 +50,6 @@ def maybe_inject(key: str) -> None:
     if kind is None:
         return
     if kind == "diverge":
-        from fwland.sim.errors import SimulationDiverged
-
         raise SimulationDiverged(f"injected divergence in run {key} (NaN state)")
     if kind == "raise":
         raise RuntimeError(f"injected fault in run {key}")

@@ -32,6 +32,7 @@ from fwland.study.checks import (
     check_choices,
     check_count,
     check_grid,
+    check_input_file,
     check_output_dir,
     check_scheduler_address,
     check_seed,
@@ -175,7 +176,6 @@ class SweepPlan:
 
 def default_grid(profile: str) -> dict[str, tuple[float, ...]]:
     """The default study grid: DEFAULT_GRID_SPEC clipped to the profile's PX4 ranges."""
-
     specs = param_specs(profile)
     out: dict[str, tuple[float, ...]] = {}
     for name, lo, hi, step in DEFAULT_GRID_SPEC:
@@ -185,7 +185,6 @@ def default_grid(profile: str) -> dict[str, tuple[float, ...]]:
 
 
 def _check_scenarios(config: SweepConfig, airframes: Sequence[str]) -> dict[str, tuple[str, ...]]:
-
     wanted = check_choices(
         config.scenarios or DEFAULT_SCENARIOS,
         SCENARIO_NAMES,
@@ -204,7 +203,6 @@ def _check_scenarios(config: SweepConfig, airframes: Sequence[str]) -> dict[str,
 
 
 def _check_basics(c: SweepConfig) -> None:
-
     check_count(c.runs, option="--runs")
     check_seed(c.seed)
     if c.jobs is not None:
@@ -220,11 +218,8 @@ def _check_basics(c: SweepConfig) -> None:
 
 
 def _base_params(c: SweepConfig) -> ParamSet:
-
     values: dict[str, float] = {}
     if c.params_file is not None:
-        from fwland.study.checks import check_input_file
-
         check_input_file(c.params_file, option="--params")
         values.update(read_params_file(c.params_file, c.profile).values)
     base = make_params(c.profile, values)
@@ -233,7 +228,6 @@ def _base_params(c: SweepConfig) -> ParamSet:
 
 def plan_sweep(config: SweepConfig) -> SweepPlan:
     """Validate every input and expand the grid; raises :class:`FwlandError` on bad input."""
-
     _check_basics(config)
     check_choice(
         config.profile,

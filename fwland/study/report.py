@@ -66,7 +66,6 @@ def write_recommended_params(
 
     With ``base_file`` (the user's ``--params``) every line of it is kept, values replaced.
     """
-
     base = read_params_file(base_file, profile) if base_file else None
     with atomic_path(path) as tmp:
         write_params_file(tmp, dict(values), base=base, profile=profile)
@@ -74,7 +73,6 @@ def write_recommended_params(
 
 def draw_keys_for(plan: SweepPlan, airframe: str) -> tuple[str, ...]:
     """Draw-value names of the airframe's scenarios (first-appearance order)."""
-
     keys: dict[str, None] = {}
     for sc in plan.scenarios[airframe]:
         keys.update(dict.fromkeys(draw_columns(sc)))
@@ -104,7 +102,6 @@ def _write_runs(
     plan: SweepPlan, airframe: str, records: Iterable[tuple[str, Mapping[str, Any]]], path: Path
 ) -> tuple[dict[tuple[str, str], Aggregator], dict[str, int]]:
     """Stream ``<airframe>_runs.csv``; return the aggregators per (path, scenario)."""
-
     n_points = len(plan.points)
     aggs = {
         (p, sc): Aggregator(n_points)
@@ -227,7 +224,6 @@ def edge_notes(plan: SweepPlan, index: int) -> list[str]:
 
 
 def _versions() -> dict[str, str]:
-
     out = {"fwland": __version__, "numpy": np.__version__}
     try:
         out["jsbsim"] = metadata.version("jsbsim")
@@ -296,7 +292,6 @@ def _write_airframe(
 
 def _recommended_values(plan: SweepPlan, index: int) -> dict[str, float]:
     """Recommended swept values plus --set values, under the profile's own PX4 names."""
-
     c = plan.config
     vals = {canonical_name(k, c.profile): float(v) for k, v in c.set_values.items()}
     for name, v in zip(plan.grid_names, plan.point_values[index], strict=True):
@@ -311,7 +306,6 @@ def _sidecar(
     failures: Mapping[str, int],
     files: Sequence[Path],
 ) -> dict[str, Any]:
-
     c = plan.config
     return {
         "airframe": airframe,

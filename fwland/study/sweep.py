@@ -64,7 +64,6 @@ def run_sweep(config: SweepConfig, progress: ProgressFn | None = None) -> SweepR
     Raises :class:`FwlandError` on bad input before any file is written. KeyboardInterrupt
     propagates after the workers are stopped; finished runs stay in the store for ``resume``.
     """
-
     plan = plan_sweep(config)
     out = plan.output_dir
     with RunStore.open(out, plan.settings(), resume=config.resume) as store:

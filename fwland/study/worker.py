@@ -102,7 +102,6 @@ def evaluate_trace(
 
 def run_sim_point(task: SimTask) -> dict[str, Any]:
     """Simulate one draw, then per airspeed path: sensors -> detector grid -> metrics."""
-
     t0 = time.perf_counter()
     maybe_inject(task.key)
     base, points = _points(task.profile, task.base_values, task.grid_names, task.point_values)

@@ -15,7 +15,7 @@ import pytest
 from fwland.core.errors import FwlandError
 from fwland.core.params import make_params
 from fwland.detector.reference import run_reference
-from fwland.logs import replay, replay_files, ulog
+from fwland.logs import replay, replay_compare, replay_files, ulog
 from fwland.logs import topics as tp
 from tests.helpers import real_log
 
@@ -167,13 +167,13 @@ def test_compare_matches_nearest_and_reports_missed_and_extra() -> None:
         np.array([0.0, 10.0, 50.0]), np.array([1.0, 0.0, 1.0]),
     )  # fmt: skip
     T = tp.Transition
-    rows = replay.compare(ref, [T(10.2, False, "r"), T(48.0, True, "r")], 0.3)
+    rows = replay_compare.compare(ref, [T(10.2, False, "r"), T(48.0, True, "r")], 0.3)
     assert [(m.kind, m.logged_s, m.replay_s, m.ok, m.cause) for m in rows] == [
         ("takeoff", 10.0, 10.2, True, ""),
         ("landing", 50.0, 48.0, False, "outside tolerance"),  # paired: within 5 s
     ]
     assert rows[0].diff_s == pytest.approx(0.2) and rows[1].diff_s == pytest.approx(-2.0)
-    far = replay.compare(ref, [T(10.1, False, "r"), T(20.0, True, "r")], 0.3)
+    far = replay_compare.compare(ref, [T(10.1, False, "r"), T(20.0, True, "r")], 0.3)
     assert [(m.logged_s, m.replay_s, m.cause) for m in far] == [
         (10.0, 10.1, ""),
         (None, 20.0, "extra"),
@@ -183,7 +183,7 @@ def test_compare_matches_nearest_and_reports_missed_and_extra() -> None:
 
 def test_log_that_starts_flying_does_not_count_the_boot_takeoff() -> None:
     ref = tp.LogReference("vehicle_land_detected", False, (), np.array([0.0]), np.array([0.0]))
-    rows = replay.compare(ref, [tp.Transition(0.3, False, "r")], 0.3, t0_s=0.1)
+    rows = replay_compare.compare(ref, [tp.Transition(0.3, False, "r")], 0.3, t0_s=0.1)
     assert len(rows) == 1 and rows[0].ok and rows[0].cause.startswith("boot")
 
 
