@@ -17,8 +17,9 @@ processing sample k (what the land detector reads in the same cycle).
 
 :func:`push_detected_s` is the same rule in closed form for one push of constant acceleration,
 for the simulated vehicle's own launch detector (which starts its motor). Sampled at 100 Hz from
-the push's start, :func:`launch_states` detects it on exactly that sample
-(``tests/unit/test_detector_launch.py``).
+the push's start, :func:`launch_states` detects the push on the same sample at PX4's default
+FW_LAUN_AC_T and within one sample otherwise (the float32 counter; see
+``tests/unit/test_detector_launch.py``).
 """
 
 from __future__ import annotations

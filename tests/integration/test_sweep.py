@@ -66,8 +66,11 @@ def _rows(path: Path) -> list[dict[str, str]]:
 
 
 def _monotone(values: list[float], increasing: bool) -> bool:
-    pairs = itertools.pairwise(values)
-    return all((b >= a) if increasing else (b <= a) for a, b in pairs if not math.isnan(a + b))
+    """Non-decreasing (non-increasing) along the line. No nan may hide in it: a statistic is nan
+    only over no runs at all, and then for the whole line (the caller checks there were none)."""
+    if any(math.isnan(v) for v in values):
+        return False
+    return all((b >= a) if increasing else (b <= a) for a, b in itertools.pairwise(values))
 
 
 @pytest.mark.parametrize("airframe", SMALL["airframes"])
@@ -76,7 +79,7 @@ def test_false_landed_rises_and_p95_delay_falls_with_thresholds(
 ) -> None:
     rows = [r for r in _rows(small_sweeps[0] / f"{airframe}.csv") if r["point"] == "grid"]
     names = ("LNDFW_AIRSPD_MAX", "LNDFW_VELI_MAX")
-    checked = 0
+    checked = {"false_landed_rate": 0, "landing_delay_p95_s": 0}
     for axis, other in ((0, 1), (1, 0)):
         lines: dict[tuple[str, str, str], list[dict[str, str]]] = defaultdict(list)
         for r in rows:
@@ -84,11 +87,15 @@ def test_false_landed_rises_and_p95_delay_falls_with_thresholds(
         for key, line in lines.items():
             line.sort(key=lambda r: float(r[names[axis]]))
             fl = [float(r["false_landed_rate"]) for r in line]
-            p95 = [float(r["landing_delay_p95_s"]) for r in line]
             assert _monotone(fl, increasing=True), (names[axis], key, fl)
+            checked["false_landed_rate"] += 1
+            p95 = [float(r["landing_delay_p95_s"]) for r in line]
+            if all(int(r["touchdown_runs_n"]) == 0 for r in line):  # e.g. loiter: no landings
+                assert all(math.isnan(v) for v in p95), (key, p95)
+                continue
             assert _monotone(p95, increasing=False), (names[axis], key, p95)
-            checked += 1
-    assert checked >= 8
+            checked["landing_delay_p95_s"] += 1
+    assert checked["false_landed_rate"] >= 8 and checked["landing_delay_p95_s"] >= 4, checked
 
 
 def test_sidecar_names_rule_versions_and_recommendation(small_sweeps: tuple[Path, Path]) -> None:

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+import pytest
 
 from fwland.core.params import make_params
 from fwland.detector.launch import (
@@ -10,6 +13,7 @@ from fwland.detector.launch import (
     LAUNCH_DETECTED_DISABLED_MOTOR,
     launch_states,
     launch_waiting,
+    push_detected_s,
 )
 
 T = np.arange(100) / 100.0
@@ -65,3 +69,35 @@ def test_first_sample_has_the_upper_dt_clamp() -> None:
     a = accel((0, 2))
     w = launch_waiting(T, a, np.ones(T.size, bool), ON)
     assert w[0] and not w[1:].any()  # 0.05 (not > 0.05), then 0.06 > 0.05
+
+
+@pytest.mark.parametrize(
+    ("accel_m_s2", "n_samples", "ac_t_s"),
+    [
+        (40.0, 30, 0.05),  # the simulated hand launch: PX4's default FW_LAUN_AC_T
+        (30.5, 6, 0.05),  # just above the threshold, just long enough
+        (40.0, 5, 0.05),  # too short: 5 x 0.01f is not above 0.05f
+        (30.0, 30, 0.05),  # at the threshold: never
+        (40.0, 60, 0.2),
+        (40.0, 60, 0.33),
+    ],
+)
+def test_the_closed_form_of_one_push_agrees_with_the_sampled_detector(
+    accel_m_s2: float, n_samples: int, ac_t_s: float
+) -> None:
+    """``push_detected_s`` (what the simulator starts its motor with) against ``launch_states``
+    on the push sampled at 100 Hz: the same sample at the default FW_LAUN_AC_T, at most one
+    sample apart otherwise, and never detected exactly when the closed form says never."""
+    params = make_params(overrides={"FW_LAUN_DETCN_ON": 1, "FW_LAUN_AC_T": ac_t_s})
+    t = np.arange(200) / 100.0
+    a = np.zeros(t.size)
+    a[10 : 10 + n_samples] = accel_m_s2
+    states = launch_states(t, a, np.ones(t.size, bool), params)
+    closed = push_detected_s(accel_m_s2, n_samples / 100.0, params)
+    detected = np.flatnonzero(states != 0)
+    if math.isinf(closed):
+        assert detected.size == 0
+        return
+    sampled = t[detected[0]] - t[10]
+    tolerance = 1e-9 if ac_t_s == 0.05 else 0.01 + 1e-9
+    assert abs(sampled - closed) <= tolerance

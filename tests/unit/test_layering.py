@@ -23,6 +23,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.helpers import imported_after
+
 ROOT = Path(__file__).resolve().parents[2] / "fwland"
 
 #: Packages that make up the pure core: no files, no clocks, no printing (DESIGN house rules).
@@ -228,6 +230,16 @@ def test_imports_follow_the_declared_order() -> None:
 
 def test_no_import_cycles_between_or_within_packages() -> None:
     assert cycles(ROOT) == []
+
+
+def test_importing_the_pure_stages_and_the_registries_loads_no_heavy_library() -> None:
+    """At run time too, through every transitive import: the pure packages, and the airframe
+    registry and scenario draws (which the CLI lists without flying), load none of the
+    libraries only one stage may use."""
+    pure = [m for m in modules(ROOT) if package_of(m, "fwland") in PURE]
+    pure += ["fwland.sim.airframes", "fwland.sim.draws", "fwland.sim.scenarios"]
+    heavy = ("jsbsim", "pyulog", "dask", "distributed", "click", "tqdm", "matplotlib")
+    assert imported_after(f"import {', '.join(pure)}", heavy) == []
 
 
 def test_the_declared_order_has_no_cycle_either() -> None:

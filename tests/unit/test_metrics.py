@@ -13,6 +13,7 @@ from fwland.metrics.fast import run_metrics
 from fwland.metrics.truth import Truth
 from fwland.study.aggregate import Aggregator, aggregate_columns, order_statistic, wilson_interval
 from fwland.study.recommend import recommend
+from tests.helpers import imported_after
 
 DT = 0.01
 T = np.round(np.arange(3000) * DT, 6)  # 0 .. 29.99 s at 100 Hz
@@ -229,13 +230,7 @@ def test_delay_statistics_use_only_runs_with_a_touchdown() -> None:
 
 
 def test_metrics_is_pure_core() -> None:
-    """fwland.metrics imports no jsbsim, click, matplotlib or tqdm (DESIGN: pure core)."""
-    import subprocess
-    import sys
-
-    code = (
-        "import sys, fwland.metrics.fast, fwland.metrics.reference\n"
-        "print(','.join(m for m in ('jsbsim', 'click', 'matplotlib', 'tqdm') if m in sys.modules))"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == ""
+    """fwland.metrics imports no jsbsim, click, matplotlib or tqdm (DESIGN: pure core), not even
+    through another module (tests/unit/test_layering.py checks each module's own imports)."""
+    statement = "import fwland.metrics.fast, fwland.metrics.reference"
+    assert imported_after(statement, ("jsbsim", "click", "matplotlib", "tqdm")) == []

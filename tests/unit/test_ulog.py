@@ -14,7 +14,7 @@ import pytest
 from fwland.core.errors import FwlandError, InputFileError
 from fwland.logs import topics as tp
 from fwland.logs import ulog
-from tests.helpers import corrupt_copy, real_log, recorded_sha256
+from tests.helpers import corrupt_copy, imported_after, real_log, recorded_sha256
 
 LOG = real_log()
 
@@ -212,15 +212,8 @@ def test_launch_detection_status_drives_launch_waiting() -> None:
 
 def test_importing_ulog_and_replay_loads_neither_pyulog_nor_matplotlib() -> None:
     """pyulog and matplotlib are optional extras, imported only when a log is read / plotted."""
-    import subprocess
-    import sys
-
-    code = (
-        "import sys, fwland.logs.ulog, fwland.logs.replay, fwland.cli.replay_cmd\n"
-        "print(','.join(m for m in ('pyulog', 'matplotlib') if m in sys.modules))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == ""
+    statement = "import fwland.logs.ulog, fwland.logs.replay_files, fwland.cli.replay_cmd"
+    assert imported_after(statement, ("pyulog", "matplotlib")) == []
 
 
 class _FakeMessage:
