@@ -24,17 +24,20 @@ import jsbsim
 
 from fwland.sim import simulator as sim
 from fwland.sim.airframes import get_airframe
+from fwland.sim.plans import plan_flight
 from fwland.sim.scenarios import nominal_draw
+from fwland.sim.session import Session, initialise
+from fwland.sim.world import mean_wind_ned_m_s
 
 
 def bare_run_s(airframe: str, steps: int, dt_s: float) -> float:
     """Wall time of ``steps`` bare ``run()`` calls on a fresh instance of the same model."""
     af = get_airframe(airframe)
-    sess = sim.Session(af, dt_s, 1)
+    sess = Session(af, dt_s, 1)
     draw = nominal_draw(airframe, "approach")
-    wind0 = sim.mean_wind_ned_m_s(draw)
-    plan = sim._PLANNERS["approach"](sess, draw, 1.0 / 200.0, wind0)
-    sim._initialise(sess, plan.init)
+    wind0 = mean_wind_ned_m_s(draw.values.wind)
+    plan = plan_flight(sess, draw, 1.0 / 200.0, wind0)
+    initialise(sess, plan.init)
     sess.set("fcs/throttle-cmd-norm", 0.35)
     run = sess.fdm.run
     t0 = time.perf_counter()

@@ -53,8 +53,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"sweep_grid_21x21_jobs2_s: {two:.2f}")
     print(f"jobs2_speedup: {grid / two:.3f}")
     if not args.no_scale:
-        sys.path.insert(0, str(Path(__file__).resolve().parent))
-        import bench_sweep_scale
+        import bench_sweep_scale  # run as a script, this directory is first on sys.path
 
         figures = {**bench_sweep_scale.scale_figures(), **bench_sweep_scale.dask_figures()}
         for name, value in figures.items():

@@ -27,14 +27,13 @@ def golden_config(output_dir: str) -> SweepConfig:
     """The golden sweep's configuration: the JSON holds CLI-style strings, parsed like the CLI
     parses them (tuples for the lists, ``--grid`` text through fwland.core.grid)."""
     raw = json.loads((GOLDEN_DIR / "config.json").read_text())
-    kw = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()}
     return SweepConfig(
-        airframes=kw["airframes"],
-        scenarios=kw["scenarios"],
-        runs=kw["runs"],
-        grid=parse_grid(kw["grid"], kw.get("profile", DEFAULT_PROFILE)),
-        seed=kw["seed"],
-        jobs=kw["jobs"],
+        airframes=tuple(raw["airframes"]),
+        scenarios=tuple(raw["scenarios"]),
+        runs=int(raw["runs"]),
+        grid=parse_grid(raw["grid"], raw.get("profile", DEFAULT_PROFILE)),
+        seed=int(raw["seed"]),
+        jobs=int(raw["jobs"]),
         output_dir=output_dir,
     )
 

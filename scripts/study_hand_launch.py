@@ -95,6 +95,7 @@ def run_study(profile: str) -> list[dict[str, str]]:
         for experiment, overrides in flights(airframe):
             draw = nominal_draw(airframe, "hand_launch", **overrides)
             trace = simulate(draw)
+            drawn = draw.flat()
             m = evaluate_trace(
                 trace,
                 points,
@@ -108,9 +109,9 @@ def run_study(profile: str) -> list[dict[str, str]]:
                     {
                         "airframe": airframe,
                         "experiment": experiment,
-                        "release_speed_factor": fmt_value(draw.values["release_speed_factor"]),
-                        "handling_mode": str(draw.values["handling_mode"]),
-                        "handling_intensity": fmt_value(draw.values["handling_intensity"]),
+                        "release_speed_factor": fmt_value(drawn["release_speed_factor"]),
+                        "handling_mode": str(drawn["handling_mode"]),
+                        "handling_intensity": fmt_value(drawn["handling_intensity"]),
                         "LNDFW_VELI_MAX": fmt_value(v),
                         "failed_launch": fmt_value(bool(trace.failed_launch)),
                         "takeoff_delay_s": fmt_metric(m.takeoff_delay_s[i]),
