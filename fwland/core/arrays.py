@@ -9,6 +9,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+#: Array types of every table (time on axis 0).
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+IntArray = npt.NDArray[np.int64]
+
 
 def freeze_fields(obj: Any, length_field: str, *, dtypes: dict[str, Any]) -> None:
     """Convert each array field of the frozen dataclass ``obj`` to a read-only array.

@@ -16,7 +16,7 @@ The expansion, used by parsing, the default sweep grid and every grid evaluation
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from itertools import product
 
 from fwland.core.errors import ParamError
@@ -50,18 +50,37 @@ def validate_grid(
 ) -> dict[str, tuple[float, ...]]:
     """``grid`` with every name known in ``profile``, given once, and every value in range."""
     out: dict[str, tuple[float, ...]] = {}
-    canon_seen: dict[str, str] = {}
+    seen: dict[str, str] = {}
     for name, values in grid.items():
-        canon = canonical_name(name, profile)
-        shown = name.strip().upper()
-        if canon in canon_seen:
-            raise ParamError(
-                f"{shown} is gridded twice (also as {canon_seen[canon]}); give it once"
-            )
-        spec = param_specs(profile)[canon]
+        shown, spec = _claim(name, profile, seen, "gridded")
         out[shown] = tuple(spec.check(v, shown) for v in values)
-        canon_seen[canon] = shown
     return out
+
+
+def _claim(
+    name: str, profile: str | None, seen: dict[str, str], verb: str
+) -> tuple[str, ParamSpec]:
+    """``name`` upper-cased and its spec in ``profile`` (the default one's for None); naming a
+    parameter a second time, under any alias, is a :class:`ParamError` (``seen``: canonical ->
+    first spelling)."""
+    prof = profile if profile is not None else DEFAULT_PROFILE
+    canon = canonical_name(name, prof)
+    shown = name.strip().upper()
+    if canon in seen:
+        raise ParamError(f"{shown} is {verb} twice (also as {seen[canon]}); give it once")
+    seen[canon] = shown
+    return shown, param_specs(prof)[canon]
+
+
+def _items(
+    items: Sequence[str], profile: str | None, option: str, example: str, verb: str
+) -> Iterator[tuple[str, str, ParamSpec]]:
+    """(name as shown, value text, spec) of each ``NAME=...`` item, checked one by one."""
+    seen: dict[str, str] = {}
+    for item in items:
+        name, text = _split_assignment(item, option, example)
+        shown, spec = _claim(name, profile, seen, verb)
+        yield shown, text, spec
 
 
 def _split_assignment(item: str, what: str, example: str) -> tuple[str, str]:
@@ -81,13 +100,6 @@ def _parse_float(text: str, name: str, spec: ParamSpec, with_range: bool) -> flo
         raise ParamError(f"{name}: {text!r} is not a number ({where})") from None
 
 
-def _spec(name: str, profile: str | None) -> tuple[str, ParamSpec]:
-    """Canonical name and spec of ``name`` in ``profile`` (the default one's for None)."""
-    prof = profile if profile is not None else DEFAULT_PROFILE
-    canon = canonical_name(name, prof)
-    return canon, param_specs(prof)[canon]
-
-
 def parse_assignments(
     items: Sequence[str], profile: str | None = DEFAULT_PROFILE
 ) -> dict[str, float]:
@@ -97,16 +109,9 @@ def parse_assignments(
     ``profile=None`` the ranges are left to the profile the values meet later.
     """
     out: dict[str, float] = {}
-    canon_seen: dict[str, str] = {}
-    for item in items:
-        name, text = _split_assignment(item, "--set", "LNDFW_AIRSPD_MAX=8")
-        canon, spec = _spec(name, profile)
-        shown = name.upper()
-        if canon in canon_seen:
-            raise ParamError(f"{shown} is set twice (also as {canon_seen[canon]}); give it once")
+    for shown, text, spec in _items(items, profile, "--set", "LNDFW_AIRSPD_MAX=8", "set"):
         value = _parse_float(text, shown, spec, profile is not None)
         out[shown] = spec.check(value, shown) if profile is not None else value
-        canon_seen[canon] = shown
     return out
 
 
@@ -151,15 +156,8 @@ def parse_grid(
     ``profile=None``: later, by :func:`validate_grid`).
     """
     out: dict[str, tuple[float, ...]] = {}
-    canon_seen: dict[str, str] = {}
-    for item in items:
-        name, text = _split_assignment(item, "--grid", "LNDFW_AIRSPD_MAX=4:10:0.5")
-        canon, spec = _spec(name, profile)
-        shown = name.upper()
-        if canon in canon_seen:
-            raise ParamError(
-                f"{shown} is gridded twice (also as {canon_seen[canon]}); give it once"
-            )
+    for shown, text, spec in _items(
+        items, profile, "--grid", "LNDFW_AIRSPD_MAX=4:10:0.5", "gridded"
+    ):
         out[shown] = _grid_text_values(shown, text, spec, profile is not None)
-        canon_seen[canon] = shown
     return out

@@ -21,10 +21,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fwland.core.arrays import freeze_fields
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
+from fwland.core.arrays import BoolArray, FloatArray, freeze_fields
 
 #: 1-D float columns, in CSV order (after ``t_s``).
 FLOAT_COLUMNS: tuple[str, ...] = (

@@ -24,10 +24,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import BoolArray, IntArray
 from fwland.detector.hysteresis import (
-    BoolArray,
     Hysteresis,
-    IntArray,
     earliest_elapsed_index,
     last_false_index,
     seconds_to_us,

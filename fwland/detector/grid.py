@@ -27,8 +27,8 @@ import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
-import numpy.typing as npt
 
+from fwland.core.arrays import BoolArray, IntArray
 from fwland.core.params import ParamSet
 from fwland.detector.grid_disarm import (
     GridChunk,
@@ -42,10 +42,6 @@ from fwland.detector.hysteresis import seconds_to_us
 from fwland.detector.inputs import DetectorInputs
 from fwland.detector.model import FILTER_COLUMNS, DetectorOutput, GridOutput, trigger_time_s
 from fwland.detector.reference import run_reference
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
-IntArray = npt.NDArray[np.int64]
 
 
 def evaluate(prep: Prepared, filt: Filters, gate: BoolArray, pts: Sequence[ParamSet]) -> GridChunk:

@@ -14,16 +14,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import numpy.typing as npt
 
+from fwland.core.arrays import BoolArray, FloatArray, IntArray
 from fwland.core.params import ParamSet
 from fwland.detector.commander import arming_start_index
 from fwland.detector.grid_landed import Prepared
 from fwland.detector.hysteresis import seconds_to_us
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
-IntArray = npt.NDArray[np.int64]
 
 
 @dataclass(frozen=True)

@@ -23,29 +23,13 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import BoolArray, FloatArray, IntArray
 from fwland.core.params import ParamSet
 from fwland.core.profiles import Profile
+from fwland.detector import model as m
 from fwland.detector.hysteresis import earliest_elapsed_index, seconds_to_us
 from fwland.detector.inputs import DetectorInputs
-from fwland.detector.model import (
-    A_ACC,
-    A_AS,
-    A_ROT,
-    A_XY,
-    A_Z,
-    B_ACC,
-    B_AS,
-    B_ROT,
-    B_XY,
-    B_Z,
-    DEG_TO_RAD_F32,
-    F32,
-    trigger_time_s,
-)
 
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
-IntArray = npt.NDArray[np.int64]
 Filters = tuple[npt.NDArray[np.float32], ...]
 
 
@@ -82,11 +66,11 @@ def prepare(inputs: DetectorInputs, profile: Profile) -> Prepared:
             inputs.wz_rad_s.astype(f32),
         )
         b_u = (
-            B_XY * np.sqrt(vx * vx + vy * vy),
-            B_Z * np.abs(vz),
-            B_AS * tas,
-            B_ACC * np.sqrt(ax * ax + ay * ay),
-            B_ROT * np.sqrt(wx * wx + wy * wy + wz * wz),
+            m.B_XY * np.sqrt(vx * vx + vy * vy),
+            m.B_Z * np.abs(vz),
+            m.B_AS * tas,
+            m.B_ACC * np.sqrt(ax * ax + ay * ay),
+            m.B_ROT * np.sqrt(wx * wx + wy * wy + wz * wz),
         )
         age_us = np.round(inputs.lpos_age_s * 1e6)
         fresh = np.isfinite(age_us) & (age_us < seconds_to_us(profile.lpos_timeout_s))
@@ -119,7 +103,7 @@ def filter_pass(prep: Prepared, gate: BoolArray) -> tuple[npt.NDArray[np.float32
     """
     n = gate.shape[0]
     r = array("f", [0.0])
-    axy, az, aas, aacc, arot = (float(a) for a in (A_XY, A_Z, A_AS, A_ACC, A_ROT))
+    axy, az, aas, aacc, arot = (float(a) for a in (m.A_XY, m.A_Z, m.A_AS, m.A_ACC, m.A_ROT))
     bxy, bz, bas, bacc, brot = (b.tolist() for b in prep.b_u)
     xy_reset, as_reset = prep.xy_reset.tolist(), prep.as_invalid.tolist()
     fxy = fz = fas = facc = frot = 0.0
@@ -169,9 +153,9 @@ def thresholds(points: Sequence[ParamSet]) -> dict[str, npt.NDArray[np.float32]]
         "as": col("LNDFW_AIRSPD_MAX"),
         "acc": col("LNDFW_XYACC_MAX"),
         "xy": vxy,
-        "xy_inv": vxy * F32(prof.invalid_airspeed_vxy_factor),
+        "xy_inv": vxy * m.F32(prof.invalid_airspeed_vxy_factor),
         "z": col("LNDFW_VEL_Z_MAX"),
-        "rot": rot * DEG_TO_RAD_F32,
+        "rot": rot * m.DEG_TO_RAD_F32,
     }
 
 
@@ -253,7 +237,7 @@ def raw_and_landed(
     if rows.size:
         np.maximum.accumulate(np.where(raw_amb, -1, rows[:, None]), axis=0, out=last_af[1:])
     pos = np.searchsorted(rows, idx, side="right")  # 1 + index of the last ambiguous row <= k
-    trig_us = np.array([seconds_to_us(trigger_time_s(q)) for q in pts], dtype=np.int64)
+    trig_us = np.array([seconds_to_us(m.trigger_time_s(q)) for q in pts], dtype=np.int64)
     groups = np.unique(trig_us)
     landed = np.zeros((n, p), dtype=np.bool_)
     for d in groups:

@@ -14,8 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-IntArray = npt.NDArray[np.int64]
-BoolArray = npt.NDArray[np.bool_]
+from fwland.core.arrays import BoolArray, IntArray
 
 
 def seconds_to_us(value_s: float) -> int:

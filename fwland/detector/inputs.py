@@ -12,11 +12,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fwland.core.arrays import freeze_fields
+from fwland.core.arrays import BoolArray, FloatArray, freeze_fields
 from fwland.core.profiles import Profile
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
 
 #: Columns in SPEC 9.1 order, with (dtype, required, default when optional).
 COLUMNS: dict[str, tuple[Any, bool, float]] = {

@@ -16,10 +16,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import BoolArray, FloatArray
 from fwland.core.params import ParamSet
 
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
 F32 = np.float32
 
 # Filter coefficients x = a*x + b*u (SPEC 2.2 step 4, FixedwingLandDetector.cpp).

@@ -66,15 +66,24 @@ def atomic_open(
         raise ValueError(f"atomic_open mode must be 'w' or 'wb', got {mode!r}")
     target = Path(path)
     fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    tmp = Path(tmp_name)
-    try:
-        text = mode == "w"
-        with os.fdopen(
+    text = mode == "w"
+    with (
+        _replacing(Path(tmp_name), target),
+        os.fdopen(
             fd, mode, encoding=encoding if text else None, newline=newline if text else None
-        ) as f:
-            yield f
-            f.flush()
-            os.fsync(f.fileno())
+        ) as f,
+    ):
+        yield f
+        f.flush()
+        os.fsync(f.fileno())
+
+
+@contextlib.contextmanager
+def _replacing(tmp: Path, target: Path) -> Iterator[None]:
+    """Around the writing of ``tmp``: then ``tmp`` becomes ``target`` (with the mode ``open()``
+    would give, the directory fsynced); on any error ``tmp`` is removed, ``target`` untouched."""
+    try:
+        yield
         os.chmod(tmp, _file_mode())
         os.replace(tmp, target)
     except BaseException:
@@ -109,17 +118,10 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     )
     os.close(fd)
     tmp = Path(tmp_name)
-    try:
+    with _replacing(tmp, target):
         yield tmp
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
-        os.chmod(tmp, _file_mode())
-        os.replace(tmp, target)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        raise
-    fsync_dir(target.parent)
 
 
 def remove_stale(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:

@@ -12,12 +12,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import BoolArray
 from fwland.core.params import ParamSet
 from fwland.core.profiles import Profile
 from fwland.detector.inputs import DetectorInputs
 from fwland.logs import topics
-
-BoolArray = npt.NDArray[np.bool_]
 
 #: Default match tolerance (s): local position is logged at 10 Hz (0.1 s input lag at most),
 #: plus cycle phase (0.01 s) and margin for a filter crossing shifted by the held input.

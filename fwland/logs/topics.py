@@ -27,11 +27,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fwland.core.arrays import hold
+from fwland.core.arrays import FloatArray, hold
 from fwland.core.errors import InputFileError
 from fwland.detector.inputs import DetectorInputs
-
-FloatArray = npt.NDArray[np.float64]
 
 #: SPEC 2.2: airspeed older than 1 s is invalid (PX4 FixedwingLandDetector).
 AIRSPEED_TIMEOUT_S = 1.0

@@ -23,8 +23,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
+from fwland.core.arrays import FloatArray
 from fwland.core.errors import FwlandError, InputFileError
 from fwland.logs.topics import (
     LogData,
@@ -35,8 +35,6 @@ from fwland.logs.topics import (
     Transition,
     transitions_from_series,
 )
-
-FloatArray = npt.NDArray[np.float64]
 
 #: airspeed_validated source / selected index values of a physical sensor (PX4 airspeed_validated
 #: msg: -1 disabled, 0 ground-minus-wind, 1..3 sensors, 4 synthetic).

@@ -11,12 +11,15 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import BoolArray, FloatArray, IntArray
 from fwland.metrics.definitions import DEFAULT_SETTINGS, GridLike, MetricSettings, RunMetrics
-from fwland.metrics.truth import Truth, cycle_dt, flying_parked_at_end
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
-IntArray = npt.NDArray[np.int64]
+from fwland.metrics.truth import (
+    Truth,
+    cycle_dt,
+    disarm_windows_s,
+    flying_parked_at_end,
+    grid_masks,
+)
 
 
 @dataclass(frozen=True)
@@ -72,15 +75,8 @@ def run_metrics(
     :func:`run_metrics_reference`. ``grid.landed`` / ``grid.disarm``: ``(n, P)`` bool on
     ``truth.t_s``; ``disarm_land_s``: COM_DISARM_LAND per point, ``(P,)`` or scalar (<= 0: off).
     """
-    landed = np.asarray(grid.landed, dtype=bool)
-    disarm = np.asarray(grid.disarm, dtype=bool)
-    n = truth.t_s.shape[0]
-    if landed.ndim != 2 or landed.shape[0] != n or disarm.shape != landed.shape:
-        raise ValueError(
-            f"grid.landed {landed.shape} / grid.disarm {disarm.shape} must be (n, P) with "
-            f"n = len(truth.t_s) = {n}"
-        )
-    p = landed.shape[1]
+    landed, disarm = grid_masks(truth, grid)
+    n, p = landed.shape
     t, dt, air = truth.t_s, cycle_dt(truth.t_s), truth.airborne
     iv = _landed_intervals(landed)
     d_row, d_col = np.nonzero(disarm)
@@ -96,8 +92,7 @@ def run_metrics(
     fl_total = np.bincount(iv.col[is_false], weights=dur[is_false], minlength=p).astype(float)
     fl_longest = np.zeros(p)
     np.maximum.at(fl_longest, iv.col[is_false], dur[is_false])
-    window = np.broadcast_to(np.asarray(disarm_land_s, dtype=np.float64), (p,))
-    window = np.where(window > 0, window, settings.reference_disarm_s)
+    window = disarm_windows_s(disarm_land_s, p, settings)
     false_disarm = _any_per_col(d_col, air[d_row], p) | ((fl_count > 0) & (fl_longest >= window))
     out: dict[str, Any] = {
         "false_landed_count": fl_count,

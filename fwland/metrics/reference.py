@@ -10,12 +10,15 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import BoolArray, FloatArray, IntArray
 from fwland.metrics.definitions import DEFAULT_SETTINGS, GridLike, MetricSettings, RunMetrics
-from fwland.metrics.truth import Truth, cycle_dt, flying_parked_at_end
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
-IntArray = npt.NDArray[np.int64]
+from fwland.metrics.truth import (
+    Truth,
+    cycle_dt,
+    disarm_windows_s,
+    flying_parked_at_end,
+    grid_masks,
+)
 
 
 def _first_at_or_after(mask: BoolArray, i0: int) -> tuple[IntArray, BoolArray]:
@@ -155,20 +158,13 @@ def run_metrics_reference(
     ``truth.t_s`` (same length ``n``); ``disarm_land_s``: COM_DISARM_LAND per point, ``(P,)``
     or scalar (s, <= 0: off).
     """
-    landed = np.asarray(grid.landed, dtype=bool)
-    disarm = np.asarray(grid.disarm, dtype=bool)
-    if landed.ndim != 2 or landed.shape[0] != truth.t_s.shape[0] or disarm.shape != landed.shape:
-        raise ValueError(
-            f"grid.landed {landed.shape} / grid.disarm {disarm.shape} must be (n, P) with "
-            f"n = len(truth.t_s) = {truth.t_s.shape[0]}"
-        )
+    landed, disarm = grid_masks(truth, grid)
     p = landed.shape[1]
     dt = cycle_dt(truth.t_s)
     land = _landing(landed, disarm, truth, settings)
     fl_count, fl_total, fl_longest = _false_landed(landed, truth, dt, settings)
     ff_count, ff_s = _false_flying(landed, truth, dt, land.pop("i_detect"))
-    window = np.broadcast_to(np.asarray(disarm_land_s, dtype=np.float64), (p,))
-    window = np.where(window > 0, window, settings.reference_disarm_s)
+    window = disarm_windows_s(disarm_land_s, p, settings)
     false_disarm = (disarm & truth.airborne[:, None]).any(axis=0) | (
         (fl_count > 0) & (fl_longest >= window)
     )

@@ -10,12 +10,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fwland.core.arrays import hold_index
+from fwland.core.arrays import BoolArray, FloatArray, hold_index
 from fwland.core.trace import Trace
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
-IntArray = npt.NDArray[np.int64]
+from fwland.metrics.definitions import GridLike, MetricSettings
 
 
 @dataclass(frozen=True)
@@ -84,3 +81,26 @@ def flying_parked_at_end(landed: BoolArray, truth: Truth) -> BoolArray:
     last = np.asarray(landed)[-1] if np.ndim(landed) == 2 else np.asarray(landed)
     parked = bool(truth.on_ground[-1]) and not bool(truth.held[-1])
     return parked & ~last
+
+
+def grid_masks(truth: Truth, grid: GridLike) -> tuple[BoolArray, BoolArray]:
+    """``grid.landed`` and ``grid.disarm`` as bool ``(n, P)`` arrays on ``truth.t_s``; a
+    ``ValueError`` naming both shapes otherwise."""
+    landed = np.asarray(grid.landed, dtype=bool)
+    disarm = np.asarray(grid.disarm, dtype=bool)
+    n = truth.t_s.shape[0]
+    if landed.ndim != 2 or landed.shape[0] != n or disarm.shape != landed.shape:
+        raise ValueError(
+            f"grid.landed {landed.shape} / grid.disarm {disarm.shape} must be (n, P) with "
+            f"n = len(truth.t_s) = {n}"
+        )
+    return landed, disarm
+
+
+def disarm_windows_s(
+    disarm_land_s: npt.ArrayLike | float, p: int, settings: MetricSettings
+) -> FloatArray:
+    """Per point, how long a false landing must last to count as a false disarm: COM_DISARM_LAND,
+    or the reference window when auto-disarm is off (<= 0)."""
+    window = np.broadcast_to(np.asarray(disarm_land_s, dtype=np.float64), (p,))
+    return np.asarray(np.where(window > 0, window, settings.reference_disarm_s), dtype=np.float64)

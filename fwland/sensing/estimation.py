@@ -29,11 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from fwland.core.arrays import hold_index
+from fwland.core.arrays import BoolArray, FloatArray, hold_index
 from fwland.sensing.sensors import PitotSamples
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
 
 AIRSPEED_PATHS: tuple[str, ...] = ("kalman", "px4")
 #: SPEC 5.1: sea-level standard density used for IAS.

@@ -39,13 +39,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import numpy.typing as npt
 
+from fwland.core.arrays import BoolArray, FloatArray
 from fwland.core.trace import Trace
 from fwland.sensing.config import SensorConfig, fault_times, stream
-
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
 
 #: Standard gravity (m/s^2).
 G_M_S2 = 9.80665

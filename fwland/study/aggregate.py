@@ -15,9 +15,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import FloatArray
 from fwland.metrics.definitions import RunMetrics
-
-FloatArray = npt.NDArray[np.float64]
 
 #: Two-sided 95 % normal quantile for the Wilson score interval.
 Z_95 = 1.959963984540054

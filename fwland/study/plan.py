@@ -27,16 +27,7 @@ from fwland.io.paramsfile import read_params_file
 from fwland.sensing.config import AIRSPEED_SENSORS, SensorConfig
 from fwland.sim.airframes import AIRFRAMES, get_airframe
 from fwland.sim.scenarios import SCENARIO_NAMES
-from fwland.study.checks import (
-    check_choice,
-    check_choices,
-    check_count,
-    check_grid,
-    check_input_file,
-    check_output_dir,
-    check_scheduler_address,
-    check_seed,
-)
+from fwland.study import checks
 from fwland.study.executors import EXECUTOR_KINDS
 
 #: Scenario families run when none are given (each airframe runs those it supports).
@@ -185,7 +176,7 @@ def default_grid(profile: str) -> dict[str, tuple[float, ...]]:
 
 
 def _check_scenarios(config: SweepConfig, airframes: Sequence[str]) -> dict[str, tuple[str, ...]]:
-    wanted = check_choices(
+    wanted = checks.check_choices(
         config.scenarios or DEFAULT_SCENARIOS,
         SCENARIO_NAMES,
         what="scenario",
@@ -203,24 +194,24 @@ def _check_scenarios(config: SweepConfig, airframes: Sequence[str]) -> dict[str,
 
 
 def _check_basics(c: SweepConfig) -> None:
-    check_count(c.runs, option="--runs")
-    check_seed(c.seed)
+    checks.check_count(c.runs, option="--runs")
+    checks.check_seed(c.seed)
     if c.jobs is not None:
-        check_count(c.jobs, option="--jobs")
-    check_choice(
+        checks.check_count(c.jobs, option="--jobs")
+    checks.check_choice(
         c.airspeed_path, AIRSPEED_PATH_CHOICES, what="airspeed path", option="--airspeed-path"
     )
-    check_choice(c.executor, EXECUTOR_KINDS, what="executor", option="--executor")
+    checks.check_choice(c.executor, EXECUTOR_KINDS, what="executor", option="--executor")
     if c.scheduler is not None:
         if c.executor != "dask":
             raise FwlandError(f"--scheduler {c.scheduler} needs --executor dask")
-        check_scheduler_address(c.scheduler)
+        checks.check_scheduler_address(c.scheduler)
 
 
 def _base_params(c: SweepConfig) -> ParamSet:
     values: dict[str, float] = {}
     if c.params_file is not None:
-        check_input_file(c.params_file, option="--params")
+        checks.check_input_file(c.params_file, option="--params")
         values.update(read_params_file(c.params_file, c.profile).values)
     base = make_params(c.profile, values)
     return base.with_values(dict(c.set_values)) if c.set_values else base
@@ -229,14 +220,14 @@ def _base_params(c: SweepConfig) -> ParamSet:
 def plan_sweep(config: SweepConfig) -> SweepPlan:
     """Validate every input and expand the grid; raises :class:`FwlandError` on bad input."""
     _check_basics(config)
-    check_choice(
+    checks.check_choice(
         config.profile,
         tuple(PROFILES),
         what="profile",
         option="--profile",
         list_command="fwland params --help",
     )
-    airframes = check_choices(
+    airframes = checks.check_choices(
         config.airframes or tuple(AIRFRAMES),
         tuple(AIRFRAMES),
         what="airframe",
@@ -246,13 +237,13 @@ def plan_sweep(config: SweepConfig) -> SweepPlan:
     scenarios = _check_scenarios(config, airframes)
     skipped = tuple(af for af in airframes if af not in scenarios)
     airframes = tuple(af for af in airframes if af in scenarios)
-    check_choice(config.sensor, AIRSPEED_SENSORS, what="airspeed sensor", option="--sensor")
+    checks.check_choice(config.sensor, AIRSPEED_SENSORS, what="airspeed sensor", option="--sensor")
     sensor = SensorConfig(airspeed_sensor=config.sensor)
     base = _base_params(config)
     grid = (
         validate_grid(config.grid, config.profile) if config.grid else default_grid(config.profile)
     )
-    check_grid(grid)
+    checks.check_grid(grid)
     names = tuple(grid)
     axes = tuple(grid[n] for n in names)
     set_canon = {canonical_name(k, config.profile) for k in config.set_values}
@@ -272,7 +263,7 @@ def plan_sweep(config: SweepConfig) -> SweepPlan:
         values.append(default_values)
         kinds.append("px4_default")
         default_index = len(points) - 1
-    out_dir = check_output_dir(config.output_dir)
+    out_dir = checks.check_output_dir(config.output_dir)
     paths = ("kalman", "px4") if config.airspeed_path == "both" else (config.airspeed_path,)
     return SweepPlan(
         config,

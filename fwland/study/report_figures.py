@@ -45,27 +45,14 @@ def write_heatmap(
     try:
         mesh = ax.pcolormesh(_edges(x), _edges(y), data, cmap="viridis", shading="flat")
         fig.colorbar(mesh, ax=ax, label=label)
-        if default_xy is not None:
-            ax.plot(
-                default_xy[1],
-                default_xy[0],
-                "*",
-                ms=16,
-                mfc="white",
-                mec="black",
-                label="PX4 default",
-            )
-        if recommended_xy is not None:
-            ax.plot(
-                recommended_xy[1],
-                recommended_xy[0],
-                "o",
-                ms=11,
-                mfc="none",
-                mec="red",
-                mew=2.5,
-                label="recommended",
-            )
+        marks = (  # PX4 default: white star; recommendation: red circle
+            (default_xy, "*", {"ms": 16, "mfc": "white", "mec": "black", "label": "PX4 default"}),
+            (recommended_xy, "o", {"ms": 11, "mfc": "none", "mec": "red", "mew": 2.5,
+                                   "label": "recommended"}),
+        )  # fmt: skip
+        for xy, fmt, style in marks:
+            if xy is not None:
+                ax.plot(xy[1], xy[0], fmt, **style)
         ax.set_xlabel(grid_names[1])
         ax.set_ylabel(grid_names[0])
         ax.set_title(title, fontsize=10)

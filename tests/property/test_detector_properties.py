@@ -313,19 +313,10 @@ def test_regression_a_clamp_requested_while_flying_is_solved_in_a_few_passes() -
     """Found by asserting ``reference_points == 0``: a long launch clamp requested while flying
     (landed False before it) took 17 passes when each pass re-assumed the clamp wherever its
     own, clamp-shaped landed output was True, and fell back to the reference."""
-    knobs = Knobs(
-        seed=0,
-        n=612,
-        rate_hz=50.0,
-        jitter=False,
-        nan_rate=0.0,
-        invalid_rate=0.0,
-        arm_toggles=0,
-        stale=False,
-        clamps=True,
-        block_len=60.0,
-        flight=False,
-    )
+    # fmt: off
+    knobs = Knobs(seed=0, n=612, rate_hz=50.0, jitter=False, nan_rate=0.0, invalid_rate=0.0,
+                  arm_toggles=0, stale=False, clamps=True, block_len=60.0, flight=False)
+    # fmt: on
     values = {"LNDFW_AIRSPD_MAX": 2.0, "LNDFW_VELI_MAX": 2.0, "LNDFW_VEL_XY_MAX": 1.0}
     values |= {"LNDFW_VEL_Z_MAX": 1.0, "COM_DISARM_LAND": -1.0, "LNDFW_TRIG_TIME": 0.125}
     inputs = make_trace(knobs)
