@@ -22,8 +22,8 @@ import numpy as np
 from fwland.core.grid import grid_points
 from fwland.core.params import make_params
 from fwland.core.seeding import rng
-from fwland.detector.grid import run_grid
-from fwland.detector.grid_landed import filter_pass, prepare
+from fwland.detector.fast import run_grid
+from fwland.detector.fast_landed import filter_pass, prepare
 from fwland.detector.inputs import DetectorInputs
 from fwland.detector.reference import run_reference
 

@@ -21,7 +21,7 @@ from fwland.core.grid import parse_grid
 from fwland.core.params import make_params, param_specs
 from fwland.core.profiles import PROFILES
 from fwland.core.trace import FLOAT_COLUMNS, SYNTHETIC, RunKey, Trace
-from fwland.detector.grid import run_fast, run_grid
+from fwland.detector.fast import run_fast, run_grid
 from fwland.detector.inputs import COLUMNS, DetectorInputs
 from fwland.detector.reference import run_reference
 from fwland.sensing.sensors import G_M_S2

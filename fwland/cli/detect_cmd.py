@@ -9,7 +9,7 @@ from fwland.core.errors import FwlandError
 from fwland.core.grid import parse_assignments
 from fwland.core.params import make_params, merge_values
 from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, get_profile
-from fwland.detector.grid import run_fast
+from fwland.detector.fast import run_fast
 from fwland.detector.inputs import rate_note
 from fwland.detector.model import DetectorOutput
 from fwland.io.cyclecsv import read_inputs_csv, write_output_csv

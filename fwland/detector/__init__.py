@@ -3,8 +3,8 @@
 :mod:`~fwland.detector.inputs` is the detector-cycle table (SPEC 9.1) every source hands over;
 :mod:`~fwland.detector.model` the filter constants and output types both implementations share;
 :mod:`~fwland.detector.reference` the readable reference that steps like the firmware;
-:mod:`~fwland.detector.grid` the fast form that evaluates a whole parameter grid at once (with
-:mod:`~fwland.detector.grid_landed` and :mod:`~fwland.detector.grid_disarm`), proven equal to the
+:mod:`~fwland.detector.fast` the fast form that evaluates a whole parameter grid at once (with
+:mod:`~fwland.detector.fast_landed` and :mod:`~fwland.detector.fast_disarm`), proven equal to the
 reference by property tests; :mod:`~fwland.detector.hysteresis`, :mod:`~fwland.detector.commander`
 and :mod:`~fwland.detector.launch` the firmware's building blocks. Stdlib and numpy only. It may
 import fwland.core.

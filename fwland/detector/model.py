@@ -2,7 +2,7 @@
 coefficients, the trigger time, and the output types.
 
 :mod:`fwland.detector.reference` (one cycle at a time, like the firmware) and
-:mod:`fwland.detector.grid` (a whole parameter grid at once) both import this module and
+:mod:`fwland.detector.fast` (a whole parameter grid at once) both import this module and
 never each other, except that the fast form runs the reference as its counted last resort
 (:attr:`GridOutput.reference_points`).
 """

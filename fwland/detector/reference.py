@@ -3,7 +3,7 @@
 Two implementations, one truth (DESIGN rule 6): :func:`run_reference` here steps one cycle at a
 time and reads like PX4's ``FixedwingLandDetector::_get_landed_state`` plus the ``LandDetector``
 base cycle, with float32 state (numpy float32 scalars, like the firmware's ``float``);
-:func:`fwland.detector.grid.run_grid` evaluates many parameter sets at once and property tests
+:func:`fwland.detector.fast.run_grid` evaluates many parameter sets at once and property tests
 prove the two equal on landed, raw, disarm, armed and the filter states.
 
 Faithfulness notes and deliberate deviations (tests in tests/unit/test_detector*.py):

@@ -28,7 +28,7 @@ from fwland.core.errors import FwlandError, ParamError
 from fwland.core.grid import grid_points, validate_grid
 from fwland.core.params import ParamSet, canonical_name, make_params
 from fwland.core.profiles import DEFAULT_PROFILE, Profile, get_profile
-from fwland.detector.grid import run_grid
+from fwland.detector.fast import run_grid
 from fwland.detector.inputs import DetectorInputs
 from fwland.detector.reference import run_reference
 from fwland.logs import topics, ulog

@@ -1,7 +1,7 @@
 """What the detection metrics are (SPEC 8): the per-run, per-point numbers and their settings.
 
 Everything is vectorised over the ``P`` detector parameter points of one
-:func:`fwland.detector.grid.run_grid` call: one run yields :class:`RunMetrics` with arrays of
+:func:`fwland.detector.fast.run_grid` call: one run yields :class:`RunMetrics` with arrays of
 shape ``(P,)`` (:func:`fwland.metrics.fast.run_metrics`, equal to the dense
 :func:`fwland.metrics.reference.run_metrics_reference`); :mod:`fwland.study.aggregate` collects
 runs into rates and quantiles, :mod:`fwland.study.recommend` picks the safest point.

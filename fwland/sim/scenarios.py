@@ -36,7 +36,7 @@ import numpy as np
 from fwland.core import seeding
 from fwland.core.errors import FwlandError
 from fwland.core.trace import RunKey
-from fwland.sim.airframes import AIRFRAMES, Airframe, get_airframe
+from fwland.sim.airframes import Airframe, get_airframe
 from fwland.sim.draws import (
     ApproachDraw,
     FamilyDraw,
@@ -279,8 +279,3 @@ def nominal_draw(airframe: str, scenario: str, **overrides: Value) -> ScenarioDr
         calm = {}
     calm.update(overrides)
     return draw_scenario(airframe, scenario, 0, 0, overrides=calm)
-
-
-def airframe_names() -> tuple[str, ...]:
-    """All airframe names (sorted)."""
-    return tuple(sorted(AIRFRAMES))

@@ -89,14 +89,6 @@ def aggregate_rows(
         yield cells
 
 
-def run_metric_cells(metrics: Mapping[str, Sequence[float]], i: int) -> dict[str, str]:
-    """Formatted per-run metric cells of point ``i``."""
-    return {
-        name: (fmt_int if name in INTEGER_METRICS else fmt_metric)(metrics[name][i])
-        for name in POINT_METRICS
-    }
-
-
 def summary_lines(summaries: Sequence[Mapping[str, Any]]) -> list[str]:
     """The short end-of-sweep table: per airframe and path, recommended vs PX4 default.
 

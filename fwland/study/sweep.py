@@ -9,7 +9,7 @@ Tiers, each reusing what is upstream of it:
    depend on worker count or order.
 2. **Sensor / estimation** per airspeed path (``kalman`` / ``px4``): the trace is reused.
 3. **Detector grid**: the whole grid (plus the PX4 default point when it is not on the grid) is
-   evaluated at once per input table (:func:`fwland.detector.grid.run_grid`), then
+   evaluated at once per input table (:func:`fwland.detector.fast.run_grid`), then
    :func:`fwland.metrics.fast.run_metrics`. A worker returns only these compact per-point
    metrics.
 

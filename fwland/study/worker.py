@@ -2,7 +2,7 @@
 
 :func:`run_sim_point` runs in a worker process: it draws and flies the run (tier 1, JSBSim),
 then per airspeed path the sensors and estimation (tier 2, :mod:`fwland.sensing`), the whole
-detector grid at once (tier 3, :func:`fwland.detector.grid.run_grid`) and the metrics
+detector grid at once (tier 3, :func:`fwland.detector.fast.run_grid`) and the metrics
 (:func:`fwland.metrics.fast.run_metrics`). It returns a JSON-able record with only the
 per-point metric arrays; :func:`outcome_record` is what the run store keeps of a finished task
 (also of a failed one: the draw values are recorded either way).
@@ -19,7 +19,7 @@ import numpy as np
 
 from fwland.core.params import ParamSet, make_params
 from fwland.core.trace import Trace
-from fwland.detector.grid import run_grid
+from fwland.detector.fast import run_grid
 from fwland.metrics.definitions import (
     BOOL_METRICS,
     COUNT_METRICS,

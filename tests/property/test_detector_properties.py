@@ -17,8 +17,8 @@ from hypothesis import strategies as st
 
 from fwland.core.params import ParamSet, make_params
 from fwland.core.profiles import PROFILES
-from fwland.detector import grid as fast_grid
-from fwland.detector.grid import run_fast, run_grid
+from fwland.detector import fast as fast_grid
+from fwland.detector.fast import run_fast, run_grid
 from fwland.detector.hysteresis import hysteresis_reference, rise_delayed
 from fwland.detector.inputs import DetectorInputs
 from fwland.detector.reference import run_reference

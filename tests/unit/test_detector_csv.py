@@ -10,7 +10,7 @@ import pytest
 
 from fwland.core.errors import InputFileError
 from fwland.core.params import make_params
-from fwland.detector.grid import run_fast
+from fwland.detector.fast import run_fast
 from fwland.detector.model import OUTPUT_COLUMNS
 from fwland.io.cyclecsv import parse_inputs_csv, read_inputs_csv, write_inputs_csv, write_output_csv
 from tests.helpers import cycles

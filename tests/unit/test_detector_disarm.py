@@ -133,7 +133,7 @@ def test_fast_form_solves_rearm_and_clamp_without_the_reference() -> None:
     """Two flights with a re-arm between them, and a launch clamp while flying: extra
     passes with the derived armed state / clamp rows solve them, no reference fallback."""
     from fwland.core.params import make_params
-    from fwland.detector.grid import run_grid
+    from fwland.detector.fast import run_grid
     from fwland.detector.reference import run_reference
 
     n = 2500

@@ -7,7 +7,7 @@ import numpy as np
 from fwland.core.grid import grid_points, parse_grid
 from fwland.core.params import make_params
 from fwland.core.seeding import rng
-from fwland.detector.grid import run_grid
+from fwland.detector.fast import run_grid
 from fwland.detector.reference import run_reference
 from tests.helpers import cycles
 

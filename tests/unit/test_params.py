@@ -85,7 +85,7 @@ def test_adding_a_profile_is_data(monkeypatch: pytest.MonkeyPatch) -> None:
     import numpy as np
 
     from fwland.core import profiles
-    from fwland.detector.grid import run_grid
+    from fwland.detector.fast import run_grid
     from fwland.detector.reference import run_reference
     from tests.helpers import cycles
 

@@ -1,5 +1,5 @@
 """The fast grid form, part 2: auto-disarm from each point's landed runs (SPEC 3), and the
-patch after a final disarm (see :mod:`fwland.detector.grid`).
+patch after a final disarm (see :mod:`fwland.detector.fast`).
 
 Auto-disarm is computed from each point's landed runs (a handful of events), not per cycle
 (:func:`first_disarm`, :func:`first_preflight_disarm`, :func:`disarm_sequence`). A disarm with no
@@ -18,7 +18,7 @@ import numpy as np
 from fwland.core.arrays import BoolArray, FloatArray, IntArray
 from fwland.core.params import ParamSet
 from fwland.detector.commander import arming_start_index
-from fwland.detector.grid_landed import Prepared
+from fwland.detector.fast_landed import Prepared
 from fwland.detector.hysteresis import seconds_to_us
 
 

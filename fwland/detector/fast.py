@@ -5,8 +5,8 @@ its filter states (``fwland detect``); property tests prove both equal to
 :func:`fwland.detector.reference.run_reference`. How it stays exact and cheap:
 
 1.-3. The parameter-free filters run once per trace; raw landed and the landed hysteresis are
-   evaluated for the whole grid at once (:mod:`fwland.detector.grid_landed`).
-4. Auto-disarm is computed from each point's landed runs (:mod:`fwland.detector.grid_disarm`).
+   evaluated for the whole grid at once (:mod:`fwland.detector.fast_landed`).
+4. Auto-disarm is computed from each point's landed runs (:mod:`fwland.detector.fast_disarm`).
 5. Feedback: an auto-disarm freezes the filters until re-arm, and the clamp only holds while
    landed. A disarm with no later re-arm is patched exactly (from the next cycle the
    detector is disarmed: raw True, filters frozen). Points whose own outputs contradict the
@@ -30,14 +30,14 @@ import numpy as np
 
 from fwland.core.arrays import BoolArray, IntArray
 from fwland.core.params import ParamSet
-from fwland.detector.grid_disarm import (
+from fwland.detector.fast_disarm import (
     GridChunk,
     disarm_sequence,
     latch,
     patch_after_disarm,
     rearm_follows,
 )
-from fwland.detector.grid_landed import Filters, Prepared, filter_pass, prepare, raw_and_landed
+from fwland.detector.fast_landed import Filters, Prepared, filter_pass, prepare, raw_and_landed
 from fwland.detector.hysteresis import seconds_to_us
 from fwland.detector.inputs import DetectorInputs
 from fwland.detector.model import FILTER_COLUMNS, DetectorOutput, GridOutput, trigger_time_s

@@ -1,5 +1,5 @@
 """The fast grid form, part 1: parameter-free filters once per trace, then raw landed and the
-landed hysteresis for every point of a grid (see :mod:`fwland.detector.grid`).
+landed hysteresis for every point of a grid (see :mod:`fwland.detector.fast`).
 
 1. The five filters have no parameters. They are run once per trace with the gate "armed
    input, fresh local position, no clamp" in a tight loop with exact float32 rounding
