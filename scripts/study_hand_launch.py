@@ -2,7 +2,7 @@
 
 For each hand-launched airframe, flies calm textbook hand launches (``nominal_draw``) while
 varying one thing at a time, and evaluates each trace with the whole LNDFW_VELI_MAX axis at
-once (:func:`fwland.study.sweep.evaluate_trace`, PX4 defaults otherwise):
+once (:func:`fwland.study.worker.evaluate_trace`, PX4 defaults otherwise):
 
 - throw strength: ``release_speed_factor`` (release airspeed / stall speed) 0.4 .. 1.4;
 - handling: ``carrying`` / ``tilting`` / ``run_up`` at intensity 0 .. 1 (launch detection off,

@@ -10,7 +10,7 @@ Method (the sweep's tiers, built on the library): per airframe one calm approach
 the only airspeed at rest is sensor error) is flown once in JSBSim; the sensor/estimation tier
 is then re-run with ``--draws`` independent sensor draws (noise and offset) per sensor and
 airspeed path, and the whole AIRSPD_MAX axis is evaluated at once per draw
-(:func:`fwland.study.sweep.evaluate_trace`). A run is a ground false positive when the landing is
+(:func:`fwland.study.worker.evaluate_trace`). A run is a ground false positive when the landing is
 missed or the detector reports flying while parked after the landing was detected.
 
 Writes ``<out>/sensor_study.csv`` and ``<out>/sensor_study.png``; prints ``name: value``

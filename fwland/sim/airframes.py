@@ -1,6 +1,6 @@
 """Airframe registry: the facts the simulator and autopilot need about each JSBSim model.
 
-Pure data (no jsbsim import: only :mod:`fwland.sim.simulator` talks to JSBSim). Each
+Pure data (no jsbsim import: only :mod:`fwland.sim.session` talks to JSBSim). Each
 :class:`Airframe` names its JSBSim model (``aircraft/<model_name>/<model_name>.xml``) and states
 the numbers from SPEC 12 plus the values measured on the models (see
 ``tests/integration/test_aircraft*.py``).

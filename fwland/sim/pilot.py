@@ -1,8 +1,10 @@
-"""A small autopilot that flies the scenario families (SPEC 7) in :mod:`fwland.sim.simulator`.
+"""A small autopilot that flies the scenario families (SPEC 7): gains, trim, the base pilot.
 
 Pure Python floats (no jsbsim, no numpy in the loop: it runs once per control step and must
-cost a few microseconds). :mod:`fwland.sim.simulator` calls :meth:`Pilot.update` with the true state
-(SI, NED, radians) and writes the commands it leaves in its attributes to JSBSim.
+cost a few microseconds). The loop (:mod:`fwland.sim.loop`) calls :meth:`Pilot.update` with the
+true state (SI, NED, radians) and writes the commands it leaves in its attributes to JSBSim. The
+per-family pilots are :mod:`fwland.sim.pilot_modes` and :mod:`fwland.sim.pilot_hand`; the
+airframe's aerodynamics for the trim guesses are in :mod:`fwland.sim.airframes`.
 
 Loops (classic small-UAV structure, Beard & McLain ch. 6):
 

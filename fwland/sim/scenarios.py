@@ -1,10 +1,9 @@
-"""Scenario families and their Monte Carlo draws, as frozen data (SPEC 7, SPEC 12.4).
+"""Scenario families and how their Monte Carlo draws are drawn (SPEC 7, SPEC 12.4).
 
-A :class:`ScenarioDraw` is everything :func:`fwland.sim.simulator.simulate` needs to fly one run:
-the airframe, the scenario family, the seed, the draw index and a flat mapping of drawn values
-(floats, strings, bools; JSON-serialisable, unit in every name). Values come from
-``fwland.core.seeding.rng(seed, airframe, scenario, draw_index, "draw")``, so a sweep can enumerate
-draws in any order on any worker and get the same flights.
+:func:`draw_scenario` gives the :class:`~fwland.sim.draws.ScenarioDraw` of one run: its run key
+and the family's typed values (:mod:`fwland.sim.draws`: one frozen dataclass per family, unit in
+every name). Values come from ``fwland.core.seeding.rng(seed, airframe, scenario, draw_index,
+"draw")``, so a sweep can enumerate draws in any order on any worker and get the same flights.
 
 Families (SPEC 7):
 

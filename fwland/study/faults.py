@@ -7,7 +7,7 @@ they inherit the environment (a remote dask cluster does not see it).
 
 ``FWLAND_TEST_FAULT`` is a ``;``-separated list of ``KIND@PATTERN`` (``fnmatch`` on the key):
 
-* ``diverge``: raise :class:`fwland.sim.simulator.SimulationDiverged`, as a NaN state in JSBSim
+* ``diverge``: raise :class:`fwland.sim.errors.SimulationDiverged`, as a NaN state in JSBSim
 would.
 * ``raise``: raise ``RuntimeError("injected fault")``.
 * ``exit``: the worker process dies (``os._exit(70)``) on every attempt.
