@@ -9,6 +9,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+#: Simulated clocks (cycles, samples, publications) are sums of steps: a sample this close after a
+#: time counts as at it in the sensing stage's holds (PX4 log times are exact and use 0).
+CLOCK_TOLERANCE_S = 1e-9
+
 #: Array types of every table (time on axis 0).
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]

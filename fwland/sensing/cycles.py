@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from fwland.core.arrays import FloatArray, hold, hold_index
+from fwland.core.arrays import CLOCK_TOLERANCE_S, FloatArray, hold, hold_index
 from fwland.core.errors import FwlandError
 from fwland.core.params import ParamSet, make_params
 from fwland.core.profiles import get_profile
@@ -47,10 +47,6 @@ from fwland.sensing.sensors import (
     simulate_pitot,
     simulate_velocity,
 )
-
-#: Cycle, sample and publication clocks are sums of steps: a sample this close after a cycle
-#: counts as at it (the zero-order hold of :func:`fwland.core.arrays.hold`).
-CLOCK_TOLERANCE_S = 1e-9
 
 
 def effective_sensor(trace: Trace, sensor: SensorConfig) -> SensorConfig:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from fwland.core.arrays import BoolArray, FloatArray, hold_index
+from fwland.core.arrays import CLOCK_TOLERANCE_S, BoolArray, FloatArray, hold_index
 from fwland.sensing.sensors import PitotSamples
 
 AIRSPEED_PATHS: tuple[str, ...] = ("kalman", "px4")
@@ -41,7 +41,6 @@ WINDOW_S = 0.05
 SELECTOR_PERIOD_S = 0.1
 #: SPEC 2.2: airspeed older than 1 s is invalid.
 AIRSPEED_TIMEOUT_S = 1.0
-_EPS_S = 1e-9
 
 
 @dataclass(frozen=True)
@@ -126,12 +125,12 @@ def publish(w: Windows, value_m_s: FloatArray, t0_s: float, t1_s: float) -> Airs
     """10 Hz selector: latest window value, valid when finite and the newest sample <= 1 s old."""
     j = math.floor((t1_s - t0_s) / SELECTOR_PERIOD_S + 1e-9)
     t_pub = np.asarray(t0_s + SELECTOR_PERIOD_S * (np.arange(j) + 1.0), dtype=np.float64)
-    idx = hold_index(w.t_end_s, t_pub, tolerance_s=_EPS_S)
+    idx = hold_index(w.t_end_s, t_pub, tolerance_s=CLOCK_TOLERANCE_S)
     safe = np.maximum(idx, 0)
     val = np.where(idx >= 0, value_m_s[safe] if value_m_s.size else np.nan, np.nan)
     last = np.where(idx >= 0, w.last_sample_t_s[safe] if value_m_s.size else np.nan, np.nan)
     with np.errstate(invalid="ignore"):
-        valid = np.isfinite(val) & (t_pub - last <= AIRSPEED_TIMEOUT_S + _EPS_S)
+        valid = np.isfinite(val) & (t_pub - last <= AIRSPEED_TIMEOUT_S + CLOCK_TOLERANCE_S)
     val = np.where(np.isnan(last), 0.0, val)  # nothing received yet: zero-initialised topic
     return AirspeedEstimate(t_pub, val, valid)
 
