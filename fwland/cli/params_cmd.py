@@ -6,19 +6,22 @@ import click
 
 from fwland.core.grid import parse_assignments
 from fwland.core.params import format_table, make_params, merge_values
-from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, get_profile, profiles_table
+from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, profiles_table
+from fwland.core.profiles_mc import MC_PROFILES, find_profile, mc_profiles_table
 from fwland.io.paramsfile import read_params_file, write_params_file
 
-PROFILE_NAMES = ", ".join(PROFILES)
+PROFILE_NAMES = ", ".join([*PROFILES, *MC_PROFILES])
 
-HELP = """List the PX4 parameters fwland models (LNDFW_*, COM_DISARM_*, FW_LAUN_*), or write a
+HELP = """List the PX4 parameters fwland models (LNDFW_*, COM_DISARM_*, FW_LAUN_*; with a
+multicopter profile LNDMC_* and the MPC_* values the multicopter detector reads), or write a
 .params file QGroundControl can load.
 
 \b
 Examples:
   fwland params                                   # the px4-1.18 table
   fwland params --profile px4-1.8                 # the 2017-2018 defaults and ranges
-  fwland params --list-profiles                   # px4-1.18, px4-1.8, px4-1.11
+  fwland params --list-profiles                   # px4-1.18, ..., px4-mc-1.18, ...
+  fwland params --profile px4-mc-1.16             # the multicopter detector, v1.14-v1.17
   fwland params --set LNDFW_AIRSPD_MAX=8 -o fw.params
   fwland params --params vehicle.params --set LNDFW_VELI_MAX=4 -o vehicle_new.params
 
@@ -53,8 +56,9 @@ def params_command(
 ) -> None:
     if list_profiles:
         click.echo(profiles_table())
+        click.echo(mc_profiles_table())
         return
-    get_profile(profile)
+    find_profile(profile)
     base = read_params_file(params_file, profile) if params_file else None
     if base is not None and base.unknown:
         click.echo(

@@ -32,6 +32,7 @@ from fwland.core.profiles import (
     Profile,
     get_profile,
 )
+from fwland.core.profiles_mc import MC_PROFILES, AnyProfile
 
 #: The two PX4 names of the horizontal-acceleration threshold (SPEC 2.4).
 ACCEL_NAMES = ("LNDFW_XYACC_MAX", "LNDFW_VELI_MAX")
@@ -92,7 +93,13 @@ def _fmt(v: float) -> str:
     return f"{v:.10g}"
 
 
-def _build_specs(profile: Profile) -> Mapping[str, ParamSpec]:
+def _profile(name: str) -> AnyProfile:
+    """The multicopter or fixed-wing profile ``name`` (FwlandError listing the valid ones)."""
+    mc = MC_PROFILES.get(name)
+    return mc if mc is not None else get_profile(name)
+
+
+def _build_specs(profile: AnyProfile) -> Mapping[str, ParamSpec]:
     specs: dict[str, ParamSpec] = {}
     for name, (default, lo, hi) in profile.params.items():
         row = PARAMETER_ROWS[name]
@@ -107,8 +114,8 @@ _SPECS: dict[str, Mapping[str, ParamSpec]] = {n: _build_specs(p) for n, p in PRO
 
 def param_specs(profile: str = DEFAULT_PROFILE) -> Mapping[str, ParamSpec]:
     """Canonical name -> :class:`ParamSpec` for ``profile`` (display order)."""
-    if profile not in _SPECS:  # profiles added at run time (tests) get built on demand
-        _SPECS[profile] = _build_specs(get_profile(profile))
+    if profile not in _SPECS:  # multicopter and run-time (test) profiles: built on demand
+        _SPECS[profile] = _build_specs(_profile(profile))
     return _SPECS[profile]
 
 
@@ -138,11 +145,16 @@ def _unknown_message(name: str, profile: str) -> str:
     specs = param_specs(profile)
     known = list(specs) + [a for s in specs.values() for a in s.aliases]
     close = difflib.get_close_matches(name.strip().upper(), known, n=3, cutoff=0.5)
-    elsewhere = [p for p in PROFILES if p != profile and name.strip().upper() in param_specs(p)]
+    others = [*PROFILES, *MC_PROFILES]
+    elsewhere = [p for p in others if p != profile and name.strip().upper() in param_specs(p)]
     msg = f"unknown parameter {name!r} in profile {profile}"
     prof = PROFILES.get(profile)
     if name.strip().upper() == "LNDFW_TRIG_TIME" and prof and prof.fixed_trig_time_s is not None:
         msg += f" (the trigger time is fixed at {prof.fixed_trig_time_s:g} s there)"
+    mc = MC_PROFILES.get(profile)
+    if name.strip().upper() == "LNDMC_TRIG_TIME" and mc and mc.fixed_stage_times_s is not None:
+        times = "/".join(f"{t:g}" for t in mc.fixed_stage_times_s)
+        msg += f" (the stage times are fixed at {times} s there)"
     if elsewhere:
         msg += f" (it exists in {', '.join(elsewhere)})"
     if close:
@@ -237,7 +249,7 @@ def make_params(
     profile: str = DEFAULT_PROFILE, overrides: Mapping[str, float] | None = None
 ) -> ParamSet:
     """The profile defaults with ``overrides`` applied (validated, aliases accepted)."""
-    get_profile(profile)
+    _profile(profile)
     return ParamSet(profile, dict(overrides or {}))
 
 
@@ -252,7 +264,7 @@ def merge_values(profile: str, *layers: Mapping[str, float]) -> dict[str, float]
 
 def format_table(params: ParamSet) -> str:
     """The ``fwland params`` table: name, value, default, range, unit, description."""
-    profile = params.profile_data
+    profile = _profile(params.profile)
     rows = [("name", "value", "default", "range", "description")]
     for name, spec in param_specs(params.profile).items():
         shown = name + (f" (alias {', '.join(spec.aliases)})" if spec.aliases else "")
@@ -262,8 +274,13 @@ def format_table(params: ParamSet) -> str:
         f"profile {profile.name}: PX4 {profile.px4_release}, {profile.rate_hz:g} Hz; "
         f"{profile.notes}"
     ]
-    if profile.fixed_trig_time_s is not None:
+    if isinstance(profile, Profile) and profile.fixed_trig_time_s is not None:
         lines.append(f"landed trigger time fixed at {profile.fixed_trig_time_s:g} s")
+    elif not isinstance(profile, Profile):
+        if profile.fixed_stage_times_s is not None:
+            times = "/".join(f"{t:g}" for t in profile.fixed_stage_times_s)
+            lines.append(f"stage times fixed at {times} s (ground contact/maybe landed/landed)")
+        lines.extend(f"unverified: {text}" for text in profile.unverified)
     for r in rows:
         lines.append(
             "  ".join(c.ljust(w) for c, w in zip(r[:4], widths, strict=True)) + "  " + r[4]

@@ -15,6 +15,11 @@ Sources: SPEC 2.1-2.4 for ``px4-1.18`` and ``px4-1.8``; ``px4-1.11`` follows iss
 parameter values recorded in ``tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg`` (LNDFW_AIRSPD_MAX 8,
 LNDFW_VEL_XY_MAX 5, LNDFW_VEL_Z_MAX 3, LNDFW_XYACC_MAX 8, COM_DISARM_LAND 2). The v1.11 ranges
 are taken from the v1.11 parameter metadata as best known (they only matter for validation).
+
+The multicopter detector's parameters (LNDMC_*, the MPC_* values it reads, and its COM_DISARM_*
+defaults) are in the same table, in the :data:`MC_TABLE_PROFILES` columns (``mc_ranges``); the
+multicopter profiles themselves are data in :mod:`fwland.core.profiles_mc`, which also cites the
+PX4 source of every value.
 """
 
 from __future__ import annotations
@@ -38,6 +43,17 @@ _INT, _REAL = MAV_PARAM_TYPE_INT32, MAV_PARAM_TYPE_REAL32
 
 #: The profile columns of :data:`PARAMETERS`, in order.
 TABLE_PROFILES: tuple[str, ...] = ("px4-1.18", "px4-1.8", "px4-1.11")
+#: The multicopter profile columns of :data:`PARAMETERS` (``ParamRow.mc_ranges``), in order;
+#: the profiles are described in :mod:`fwland.core.profiles_mc`.
+MC_TABLE_PROFILES: tuple[str, ...] = (
+    "px4-mc-1.18",
+    "px4-mc-1.16",
+    "px4-mc-1.13",
+    "px4-mc-1.12",
+    "px4-mc-1.11",
+    "px4-mc-1.10",
+    "px4-mc-1.8",
+)
 
 
 @dataclass(frozen=True)
@@ -45,7 +61,8 @@ class ParamRow:
     """One row of the parameter table: a PX4 parameter and its (default, min, max) per profile.
 
     ``ranges`` has one entry per :data:`TABLE_PROFILES` column, ``None`` where that release has
-    no such parameter. Units are PX4's (deg/s for LNDFW_ROT_MAX).
+    no such parameter; ``mc_ranges`` likewise per :data:`MC_TABLE_PROFILES` column (empty for a
+    fixed-wing-only parameter). Units are PX4's (deg/s for LNDFW_ROT_MAX and LNDMC_ROT_MAX).
     """
 
     name: str
@@ -53,17 +70,25 @@ class ParamRow:
     mav_type: int
     ranges: tuple[Range | None, ...]
     description: str
+    mc_ranges: tuple[Range | None, ...] = ()
 
     def __post_init__(self) -> None:
         if len(self.ranges) != len(TABLE_PROFILES):
             raise ValueError(f"{self.name}: one range per profile column {TABLE_PROFILES}")
+        if self.mc_ranges and len(self.mc_ranges) != len(MC_TABLE_PROFILES):
+            raise ValueError(f"{self.name}: one range per profile column {MC_TABLE_PROFILES}")
 
     def range_in(self, profile: str) -> Range | None:
-        """(default, min, max) in ``profile`` (a :data:`TABLE_PROFILES` name), or None."""
+        """(default, min, max) in ``profile`` (a table column name), or None."""
+        if profile in MC_TABLE_PROFILES:
+            return self.mc_ranges[MC_TABLE_PROFILES.index(profile)] if self.mc_ranges else None
         return self.ranges[TABLE_PROFILES.index(profile)]
 
 
 _: None = None  # a release without the parameter
+_FW_NONE: tuple[None, ...] = (None,) * len(TABLE_PROFILES)  # a multicopter-only parameter
+_D_LAND: Range = (2.0, -1.0, 20.0)  # COM_DISARM_LAND on multicopters, v1.9+
+_D_PRFLT: Range = (10.0, -1.0, 20.0)  # COM_DISARM_PRFLT on multicopters (10 s)
 # fmt: off
 #: Every PX4 parameter fwland models, in display order (SPEC 2.4; px4-1.11 from the v1.11 log).
 PARAMETERS: tuple[ParamRow, ...] = (
@@ -83,9 +108,11 @@ PARAMETERS: tuple[ParamRow, ...] = (
     ParamRow("LNDFW_ROT_MAX",    "deg/s", _REAL, ((0.5, -INF, INF),   _,                  _),
              "body-rate limit, checked only when both speeds are invalid"),
     ParamRow("COM_DISARM_LAND",  "s",     _REAL, ((2.0, -1.0, 20.0),  (-1.0, -1.0, 20.0), (2.0, -1.0, 20.0)),  # noqa: E501
-             "auto-disarm after landed this long (after a takeoff); <=0 off"),
+             "auto-disarm after landed this long (after a takeoff); <=0 off",
+             mc_ranges=(_D_LAND,) * 6 + ((-1.0, -1.0, 20.0),)),
     ParamRow("COM_DISARM_PRFLT", "s",     _REAL, ((-1.0, -1.0, 20.0), (-1.0, -1.0, 20.0), (-1.0, -1.0, 20.0)), # noqa: E501
-             "auto-disarm if no takeoff this long after arming; <=0 off"),
+             "auto-disarm if no takeoff this long after arming; <=0 off",
+             mc_ranges=(_D_PRFLT,) * 6 + ((-1.0, -1.0, 20.0),)),
     ParamRow("FW_LAUN_DETCN_ON", "bool",  _INT,  ((0.0, 0.0, 1.0),    _,                  _),
              "launch detection (hand/catapult) on; holds landed meanwhile"),
     ParamRow("FW_LAUN_AC_THLD",  "m/s^2", _REAL, ((30.0, 0.0, INF),   _,                  _),
@@ -94,16 +121,50 @@ PARAMETERS: tuple[ParamRow, ...] = (
              "... for longer than this"),
     ParamRow("FW_LAUN_MOT_DEL",  "s",     _REAL, ((0.0, 0.0, 10.0),   _,                  _),
              "motor stays idle this long after the launch is detected"),
+    # Multicopter detector (columns MC_TABLE_PROFILES: mc-1.18 mc-1.16 mc-1.13 mc-1.12 mc-1.11
+    # mc-1.10 mc-1.8); sources per value in fwland.core.profiles_mc.
+    ParamRow("LNDMC_TRIG_TIME",  "s",     _REAL, _FW_NONE, "total time through the three stages (a third each)",  # noqa: E501
+             mc_ranges=(_, (1.0, 0.1, 10.0), (1.0, 0.1, 10.0), (1.0, 0.1, 10.0), _, _, _)),
+    ParamRow("LNDMC_Z_VEL_MAX",  "m/s",   _REAL, _FW_NONE, "no vertical movement while |vz| is below (x2.5 once landed)",  # noqa: E501
+             mc_ranges=((0.25, 0.0, INF), (0.25, -INF, INF)) + ((0.5, -INF, INF),) * 5),
+    ParamRow("LNDMC_XY_VEL_MAX", "m/s",   _REAL, _FW_NONE, "no horizontal movement while |v_xy| is below this",  # noqa: E501
+             mc_ranges=((1.5, -INF, INF),) * 7),
+    ParamRow("LNDMC_ROT_MAX",    "deg/s", _REAL, _FW_NONE, "not rotating while the roll/pitch rate is below (x2.5 once landed)",  # noqa: E501
+             mc_ranges=((20.0, -INF, INF),) * 7),
+    ParamRow("LNDMC_ALT_GND",    "m",     _REAL, _FW_NONE, "ground-effect height (in_ground_effect only, not modelled)",  # noqa: E501
+             mc_ranges=((2.0, -1.0, INF),) * 4 + (_, _, _)),
+    ParamRow("LNDMC_THR_RANGE",  "norm",  _REAL, _FW_NONE, "minimal thrust: MPC_THR_MIN + (hover - MPC_THR_MIN) x this",  # noqa: E501
+             mc_ranges=(_, _, _, _, _, _, (0.1, 0.05, 0.5))),
+    ParamRow("LNDMC_LOW_T_THR",  "norm",  _REAL, _FW_NONE, "low thrust: MPC_THR_MIN + (hover - MPC_THR_MIN) x this",  # noqa: E501
+             mc_ranges=(_, _, _, _, _, (0.3, 0.1, 0.9), _)),
+    ParamRow("LNDMC_FFALL_THR",  "m/s^2", _REAL, _FW_NONE, "free fall while the specific-force norm is below this",  # noqa: E501
+             mc_ranges=(_, _, _, _, _, (2.0, 0.1, 10.0), (2.0, 0.1, 10.0))),
+    ParamRow("LNDMC_FFALL_TTRI", "s",     _REAL, _FW_NONE, "... for this long",
+             mc_ranges=(_, _, _, _, _, (0.3, 0.02, 5.0), (0.3, 0.02, 5.0))),
+    ParamRow("MPC_THR_HOVER",    "norm",  _REAL, _FW_NONE, "hover thrust (until a valid hover-thrust estimate arrives)",  # noqa: E501
+             mc_ranges=((0.5, 0.1, 0.8),) * 5 + ((0.5, 0.2, 0.8),) * 2),
+    ParamRow("MPC_THR_MIN",      "norm",  _REAL, _FW_NONE, "minimum collective thrust in auto/position modes",  # noqa: E501
+             mc_ranges=((0.12, 0.05, 1.0),) * 7),
+    ParamRow("MPC_USE_HTE",      "bool",  _INT,  _FW_NONE, "use the hover-thrust estimate for the thrust ceilings",  # noqa: E501
+             mc_ranges=((1.0, 0.0, 1.0),) * 5 + (_, _)),
+    ParamRow("MPC_MANTHR_MIN",   "norm",  _REAL, _FW_NONE, "minimal-thrust ceiling without climb-rate control: this + 0.01",  # noqa: E501
+             mc_ranges=((0.08, 0.0, 1.0),) * 7),
+    ParamRow("MPC_LAND_SPEED",   "m/s",   _REAL, _FW_NONE, "landing descent rate (descent intent, LNDMC_Z_VEL_MAX limit)",  # noqa: E501
+             mc_ranges=((0.7, 0.6, INF),) * 2 + (_,) + ((0.7, 0.6, INF),) * 3 + ((0.5, 0.2, INF),)),
+    ParamRow("MPC_LAND_CRWL",    "m/s",   _REAL, _FW_NONE, "land crawl rate (limits LNDMC_Z_VEL_MAX to min(this, MPC_LAND_SPEED)/1.2)",  # noqa: E501
+             mc_ranges=((0.3, 0.1, INF),) * 2 + (_,) * 5),
 )
 # fmt: on
-del _
+del _, _FW_NONE, _D_LAND, _D_PRFLT
 
 #: Name -> row of :data:`PARAMETERS`.
 PARAMETER_ROWS: Mapping[str, ParamRow] = MappingProxyType({r.name: r for r in PARAMETERS})
 
 
 def table_column(profile: str) -> dict[str, Range]:
-    """Name -> (default, min, max) of every parameter ``profile`` has, in table order."""
+    """Name -> (default, min, max) of every parameter ``profile`` has, in table order.
+
+    ``profile`` is a :data:`TABLE_PROFILES` or :data:`MC_TABLE_PROFILES` column."""
     out: dict[str, Range] = {}
     for row in PARAMETERS:
         rng = row.range_in(profile)
@@ -136,6 +197,8 @@ class Profile:
         params: PX4 parameter name -> (default, min, max) for every parameter of the release
             (the profile's column of :data:`PARAMETERS`).
         notes: one line for ``fwland params``.
+        vehicle: ``"fixedwing"`` (multicopter profiles are
+            :class:`fwland.core.profiles_mc.MulticopterProfile`).
     """
 
     name: str
@@ -151,6 +214,7 @@ class Profile:
     accel_param: str
     params: Mapping[str, Range] = field(default_factory=dict)
     notes: str = ""
+    vehicle: str = "fixedwing"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
@@ -236,9 +300,11 @@ def get_profile(name: str) -> Profile:
         return PROFILES[name]
     except KeyError:
         valid = ", ".join(PROFILES)
+        kind = "it is a multicopter profile" if name in MC_TABLE_PROFILES else "multicopter"
         raise FwlandError(
             f"unknown detector profile {name!r}; valid profiles: {valid} "
-            f"(default {DEFAULT_PROFILE})"
+            f"(default {DEFAULT_PROFILE}; {kind}: {', '.join(MC_TABLE_PROFILES)}"
+            " with --vehicle multicopter)"
         ) from None
 
 

@@ -84,5 +84,11 @@ def test_params_help_has_examples() -> None:
 def test_list_profiles() -> None:
     code, out, _ = invoke("params", "--list-profiles")
     lines = out.splitlines()
-    assert code == 0 and [ln.split()[0] for ln in lines] == ["px4-1.18", "px4-1.8", "px4-1.11"]
+    names = [ln.split()[0] for ln in lines]
+    assert code == 0 and names[:3] == ["px4-1.18", "px4-1.8", "px4-1.11"]
+    assert names[3:] == ["px4-mc-1.18", "px4-mc-1.16", "px4-mc-1.13", "px4-mc-1.12"] + [
+        "px4-mc-1.11",
+        "px4-mc-1.10",
+        "px4-mc-1.8",
+    ]
     assert "(default)" in lines[0] and "50 Hz" in lines[1]
