@@ -6,6 +6,12 @@
 :mod:`~fwland.detector.grid` the fast form that evaluates a whole parameter grid at once (with
 :mod:`~fwland.detector.grid_landed` and :mod:`~fwland.detector.grid_disarm`), proven equal to the
 reference by property tests; :mod:`~fwland.detector.hysteresis`, :mod:`~fwland.detector.commander`
-and :mod:`~fwland.detector.launch` the firmware's building blocks. Stdlib and numpy only. It may
-import fwland.core.
+and :mod:`~fwland.detector.launch` the firmware's building blocks.
+
+The multicopter detector (PX4's ``MulticopterLandDetector``, also used by VTOLs in hover) lives
+beside it in ``mc_*`` modules: :mod:`~fwland.detector.mc_inputs` its detector-cycle table,
+:mod:`~fwland.detector.mc_model` the shared constants, thresholds and output types,
+:mod:`~fwland.detector.mc_reference` the readable reference, :mod:`~fwland.detector.mc_grid` the
+fast grid form (with :mod:`~fwland.detector.mc_grid_parts`), proven equal by property tests; it
+reuses the Hysteresis and the commander above. Stdlib and numpy only. It may import fwland.core.
 """
