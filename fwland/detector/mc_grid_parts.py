@@ -140,6 +140,13 @@ def prepare(inputs: MulticopterInputs, profile: MulticopterProfile) -> Prepared:
 
 
 # --- array forms of the hysteresis, the timers and the commander -------------------------------
+#
+# Each works on rows [k0, k0 + w) of the trace ("a window") and takes what it needs from the
+# rows before as a *carry* (one value per column, global row indices); with k0 = 0 and no carry
+# it covers the whole trace from boot.
+
+#: "No such row yet" for the start of a timer (larger than any row index).
+PENDING = np.iinfo(np.int64).max
 
 
 def elapsed_index(t_us: IntArray, delay_us: int) -> IntArray:
@@ -147,16 +154,20 @@ def elapsed_index(t_us: IntArray, delay_us: int) -> IntArray:
     return (np.searchsorted(t_us, t_us - np.int64(delay_us), side="right") - 1).astype(np.int64)
 
 
-def last_index(mask: BoolArray) -> IntArray:
-    """Index of the last True at or before each row along axis 0 (-1 when none yet)."""
+def last_index(mask: BoolArray, k0: int = 0, carry: IntArray | None = None) -> IntArray:
+    """Global index of the last True at or before each row (-1 when none), rows ``k0...``;
+    ``carry`` is that index for the rows before ``k0``."""
     n = mask.shape[0]
-    idx = np.arange(n, dtype=np.int64).reshape((n,) + (1,) * (mask.ndim - 1))
-    return np.maximum.accumulate(np.where(mask, idx, np.int64(-1)), axis=0)
+    idx = np.arange(k0, k0 + n, dtype=np.int64).reshape((n,) + (1,) * (mask.ndim - 1))
+    marks = np.where(mask, idx, np.int64(-1))
+    if carry is not None and n:
+        marks[0] = np.maximum(marks[0], carry)
+    return np.maximum.accumulate(marks, axis=0)
 
 
 def next_index(mask: BoolArray) -> IntArray:
-    """Index of the first True at or after each row along axis 0 (``n`` when none), with one
-    extra row ``n`` (= ``n``) so that ``next_index(m)[k + 1]`` is always defined."""
+    """Local index of the first True at or after each row (``n`` when none), with one extra row
+    ``n`` (= ``n``) so that ``next_index(m)[k + 1]`` is always defined."""
     n = mask.shape[0]
     idx = np.arange(n, dtype=np.int64).reshape((n,) + (1,) * (mask.ndim - 1))
     marks = np.where(mask, idx, np.int64(n))
@@ -164,125 +175,241 @@ def next_index(mask: BoolArray) -> IntArray:
     return np.concatenate((out, np.full((1, *mask.shape[1:]), n, dtype=np.int64)), axis=0)
 
 
+class Timing:
+    """Trace times and the range-sensor factor, with the elapsed-index arrays of every
+    (factor-1, factor-3) delay pair computed once (:meth:`elapsed`)."""
+
+    def __init__(self, t_us: IntArray, factor3: BoolArray) -> None:
+        self.t_us = t_us
+        self.factor3 = factor3
+        self._use3 = bool(factor3.any())
+        self._last1 = last_index(~factor3)
+        self._last3 = last_index(factor3)
+        self._cache: dict[tuple[int, int], IntArray] = {}
+
+    def elapsed(self, d1: int, d3: int) -> IntArray:
+        """Per row k: a run of True that started after row ``e[k]`` has not yet lasted its
+        delay at k, one that started at or before ``e[k] + 1``... (see :func:`rise`)."""
+        key = (d1, d3) if self._use3 else (d1, d1)
+        out = self._cache.get(key)
+        if out is None:
+            e1 = elapsed_index(self.t_us, key[0])
+            if self._use3:
+                e3 = elapsed_index(self.t_us, key[1])
+                last1, last3 = self._last1, self._last3
+                out = np.maximum(
+                    np.where(last1 >= 0, e1[np.maximum(last1, 0)], -1),
+                    np.where(last3 >= 0, e3[np.maximum(last3, 0)], -1),
+                )
+            else:
+                out = e1
+            self._cache[key] = out
+        return out
+
+
 def rise(
     cond: BoolArray,
-    t_us: IntArray,
+    timing: Timing,
     delay_us: int | Sequence[int] | IntArray,
     init: bool,
     delay3_us: int | Sequence[int] | IntArray | None = None,
-    factor3: BoolArray | None = None,
-) -> BoolArray:
+    k0: int = 0,
+    lf_carry: IntArray | None = None,
+) -> tuple[BoolArray, IntArray]:
     """PX4's Hysteresis for a stage: True -> False at once, False -> True once ``cond`` has
-    held for the delay; ``cond`` is ``(n,)`` or ``(n, P)``, ``delay_us`` one value or one per
-    column. With ``factor3`` (``(n,)``) the delay of row j is ``delay3_us`` where it is True.
+    held for the delay; ``cond`` is ``(w,)`` or ``(w, P)`` (rows ``k0...``), ``delay_us`` one
+    value or one per column, ``delay3_us`` the delay where the range factor 3 applies. Returns
+    the states and the last-False index of ``cond`` (the carry of the next window).
 
     The state at k is True iff the current run of True (from row s) contains a row j with
     ``t_j >= t_s + delay_j`` (the delay in force at j), or the run is the initial one and the
-    state starts True. Per delay value: the last row of each factor up to k decides.
+    state starts True. Per delay value the last row of each factor up to k decides.
     """
-    lf = last_index(~cond)
+    lf = last_index(~cond, k0, lf_carry)
+    w = cond.shape[0]
     two_d = cond.ndim == 2
     p = cond.shape[1] if two_d else 1
     d1 = np.broadcast_to(np.asarray(delay_us, dtype=np.int64), (p,))
     d3 = d1 if delay3_us is None else np.broadcast_to(np.asarray(delay3_us, dtype=np.int64), (p,))
-    use3 = factor3 is not None and bool(factor3.any())
-    if use3:
-        assert factor3 is not None
-        last1, last3 = last_index(~factor3), last_index(factor3)
     out = np.empty(cond.shape, dtype=np.bool_)
-    pairs = np.stack((d1, d3), axis=1)
-    uniq, inverse = np.unique(pairs, axis=0, return_inverse=True)
-    inverse = inverse.reshape(-1)
+    if np.all(d1 == d1[0]) and np.all(d3 == d3[0]):  # one delay pair: no grouping
+        uniq, inverse = np.array([[d1[0], d3[0]]]), np.zeros(p, dtype=np.int64)
+    else:
+        pairs = np.stack((d1, d3), axis=1)
+        uniq, inverse = np.unique(pairs, axis=0, return_inverse=True)
+        inverse = inverse.reshape(-1)
     for g, (a, b) in enumerate(uniq.tolist()):
-        cols = np.flatnonzero(inverse == g)
-        if use3:
-            e1, e3 = elapsed_index(t_us, int(a)), elapsed_index(t_us, int(b))
-            e = np.maximum(
-                np.where(last1 >= 0, e1[np.maximum(last1, 0)], -1),
-                np.where(last3 >= 0, e3[np.maximum(last3, 0)], -1),
-            )
-        else:
-            e = elapsed_index(t_us, int(a))
-        if two_d:
-            sub = lf[:, cols]
-            res = sub < e[:, None]
-            if init:
-                res |= sub < 0
-            out[:, cols] = res
-        else:
+        e = timing.elapsed(int(a), int(b))[k0 : k0 + w]
+        if not two_d:
             out[:] = (lf < e) | (init & (lf < 0))
-    return out
+            continue
+        cols = np.flatnonzero(inverse == g)
+        sub = lf if uniq.shape[0] == 1 else lf[:, cols]
+        res = sub < e[:, None]
+        if init:
+            res |= sub < 0
+        if uniq.shape[0] == 1:
+            out = res
+        else:
+            out[:, cols] = res
+    return out, lf
 
 
-def active_run_start(active: BoolArray, hit: BoolArray, t_us: IntArray) -> IntArray:
-    """The start time of PX4's ``if (!hit) start = 0; else if (start == 0) start = now;``,
-    executed only on ``active`` rows: per row, the time of the first active row after the last
-    active non-hit row, or -1 while that row is still ahead (time 0 leaves ``start`` unset, so
-    a start at t = 0 moves to the next active row). Shapes ``(n,)`` or ``(n, P)`` (broadcast).
+def run_start(
+    active: BoolArray,
+    hit: BoolArray,
+    t_us: IntArray,
+    k0: int = 0,
+    carry: tuple[IntArray, IntArray] | None = None,
+) -> tuple[IntArray, IntArray, IntArray]:
+    """PX4's ``if (!hit) start = 0; else if (start == 0) start = now;`` run only on ``active``
+    rows, over rows ``k0...`` (``(w, P)``). Returns (the start time per row, -1 while unset;
+    the carry (last reset row, start row or :data:`PENDING`) after the last row).
+
+    The start is the first active row after the last active non-hit row; a start at t = 0
+    leaves ``start`` unset (PX4's sentinel), so it moves to the next active row.
     """
-    active, hit = np.broadcast_arrays(active, hit)
-    n = t_us.shape[0]
-    reset = last_index(active & ~hit)
-    nxt = next_index(active)
-    start = np.take_along_axis(nxt, reset + 1, axis=0)
-    if n and t_us[0] == 0:  # only row 0 can have t = 0
-        start = np.where(start == 0, nxt[1:2], start)
-    k = np.arange(n, dtype=np.int64).reshape((n,) + (1,) * (active.ndim - 1))
-    t_start = np.append(t_us, -1)[start]
-    return np.asarray(np.where(start <= k, t_start, np.int64(-1)))
+    w = active.shape[0]
+    shape = active.shape[1:]
+    if carry is None:
+        carry = (np.full(shape, -1, np.int64), np.full(shape, PENDING, np.int64))
+    c_reset, c_start = carry
+    reset = last_index(active & ~hit, k0, c_reset)
+    nxt = next_index(active)  # local
+    local_reset = reset - k0
+    inside = local_reset >= 0
+    after = np.take_along_axis(nxt, np.where(inside, local_reset + 1, 0), axis=0)
+    start = np.where(after < w, after + k0, PENDING)
+    start = np.where(inside | (c_start == PENDING), start, c_start)
+    if k0 == 0 and w and t_us[0] == 0:  # only row 0 can have t = 0
+        second = np.where(nxt[1:2] < w, nxt[1:2], PENDING)
+        start = np.where(start == 0, second, start)
+    k = np.arange(k0, k0 + w, dtype=np.int64).reshape((w,) + (1,) * len(shape))
+    started = start <= k
+    t_start = np.where(started, t_us[np.minimum(start, t_us.size - 1)], np.int64(-1))
+    last_start = np.where(started[-1], start[-1], PENDING) if w else c_start
+    return t_start, reset[-1] if w else c_reset, last_start
+
+
+@dataclass
+class CommanderCarry:
+    """What the commander remembers from the rows before a window (one value per point)."""
+
+    arm_start: IntArray  # last arming row (-1: never)
+    last_takeoff: IntArray  # last takeoff row (-1: never)
+    lf_landed: IntArray  # last row with landed False (-1: never)
+    landed: BoolArray  # landed in the last row (True at boot)
+    armed: BoolArray  # effective armed in the last row (False at boot)
+    last_disarm: IntArray  # last auto-disarm row (-1: never)
+
+    @classmethod
+    def boot(cls, p: int) -> CommanderCarry:
+        none = np.full(p, -1, np.int64)
+        return cls(
+            none, none.copy(), none.copy(), np.ones(p, np.bool_), np.zeros(p, np.bool_), none.copy()
+        )
+
+    def take(self, cols: IntArray) -> CommanderCarry:
+        return CommanderCarry(*(getattr(self, f)[cols] for f in _COMMANDER_FIELDS))
+
+
+_COMMANDER_FIELDS = ("arm_start", "last_takeoff", "lf_landed", "landed", "armed", "last_disarm")
 
 
 def auto_disarm(
     landed: BoolArray,
     armed: BoolArray,
-    t_us: IntArray,
-    land_us: Sequence[int | None],
-    prflt_us: Sequence[int | None],
-) -> BoolArray:
-    """The commander's auto-disarm (:class:`fwland.detector.commander.AutoDisarm`) on ``(n, P)``
-    landed and (effective) armed states; ``None`` delays are disabled (parameter <= 0).
+    timing: Timing,
+    land_us: IntArray,
+    prflt_us: IntArray,
+    k0: int = 0,
+    carry: CommanderCarry | None = None,
+) -> tuple[BoolArray, CommanderCarry]:
+    """The commander's auto-disarm (:class:`fwland.detector.commander.AutoDisarm`) on ``(w, P)``
+    landed and (effective) armed states of rows ``k0...``; delays ``(P,)`` in microseconds,
+    -1 where the parameter disables the rule (<= 0).
 
     A takeoff is an armed landed True -> False (the detector boots landed). After a takeoff in
     the current armed period the hysteresis is fed ``landed`` (COM_DISARM_LAND): it fires once
     a landed run after the takeoff has lasted the delay. Before it, it is fed True
-    (COM_DISARM_PRFLT): it fires the delay after the arming cycle. Returns ``disarm`` ``(n, P)``.
+    (COM_DISARM_PRFLT): it fires the delay after the arming row. Returns ``disarm`` and the
+    carry after the last row (``last_disarm`` included).
     """
-    n, p = landed.shape
-    prev_landed = np.concatenate((np.ones((1, p), np.bool_), landed[:-1]))
-    prev_armed = np.concatenate((np.zeros((1, p), np.bool_), armed[:-1]))
+    w, p = landed.shape
+    t_us = timing.t_us
+    c = carry if carry is not None else CommanderCarry.boot(p)
+    prev_landed = np.concatenate((c.landed[None], landed[:-1]))
+    prev_armed = np.concatenate((c.armed[None], armed[:-1]))
     takeoff = armed & prev_landed & ~landed
-    arm_start = last_index(armed & ~prev_armed)
-    taken_off = last_index(takeoff) >= arm_start
-    out = np.zeros((n, p), dtype=np.bool_)
-    lf = None
-    for col in range(p):
-        d_land, d_pre = land_us[col], prflt_us[col]
-        fire = np.zeros(n, dtype=np.bool_)
-        if d_land is not None:
-            if lf is None:
-                lf = last_index(~landed)
-            fire |= taken_off[:, col] & (lf[:, col] < elapsed_index(t_us, d_land))
-        if d_pre is not None:
-            a = arm_start[:, col]
-            due = t_us >= t_us[np.maximum(a, 0)] + np.int64(d_pre)
-            fire |= ~taken_off[:, col] & (a >= 0) & due
-        out[:, col] = armed[:, col] & fire
-    return out
+    edges = armed & ~prev_armed
+    arm_start = (
+        last_index(edges, k0, c.arm_start) if edges.any() else np.broadcast_to(c.arm_start, (w, p))
+    )
+    last_takeoff = (
+        last_index(takeoff, k0, c.last_takeoff)
+        if takeoff.any()
+        else np.broadcast_to(c.last_takeoff, (w, p))
+    )
+    taken_off = last_takeoff >= arm_start
+    lf = last_index(~landed, k0, c.lf_landed)
+    tk = t_us[k0 : k0 + w, None]
+    fire = np.zeros((w, p), dtype=np.bool_)
+    land_groups = np.unique(land_us[land_us >= 0])
+    for d in land_groups.tolist():
+        e = timing.elapsed(d, d)[k0 : k0 + w, None]
+        if land_groups.size == 1 and np.all(land_us == d):  # one delay: whole arrays
+            fire |= taken_off & (lf < e)
+            continue
+        cols = np.flatnonzero(land_us == d)
+        fire[:, cols] |= taken_off[:, cols] & (lf[:, cols] < e)
+    pre = np.flatnonzero(prflt_us >= 0)
+    if pre.size:
+        whole = pre.size == p
+        a = arm_start if whole else arm_start[:, pre]
+        due = tk >= t_us[np.maximum(a, 0)] + (prflt_us if whole else prflt_us[pre])[None, :]
+        hit = ~(taken_off if whole else taken_off[:, pre]) & (a >= 0) & due
+        if whole:
+            fire |= hit
+        else:
+            fire[:, pre] |= hit
+    disarm = armed & fire
+    last_disarm = (
+        last_index(disarm, k0, c.last_disarm)
+        if disarm.any()
+        else np.broadcast_to(c.last_disarm, (w, p))
+    )
+    if w == 0:
+        return disarm, c
+    out = CommanderCarry(
+        arm_start[-1].copy(),
+        last_takeoff[-1].copy(),
+        lf[-1],
+        landed[-1],
+        armed[-1],
+        last_disarm[-1].copy(),
+    )
+    return disarm, out
 
 
-def latch_disarm(armed_in: BoolArray, disarm: BoolArray) -> BoolArray:
-    """The armed state the detector sees: the input, False from the cycle after a disarm until
-    the input goes False (``AutoDisarm.effective_armed``). ``armed_in`` ``(n,)``, ``disarm``
-    ``(n, P)``."""
-    last_d = last_index(disarm)
-    before = np.concatenate((np.full((1, disarm.shape[1]), -1, np.int64), last_d[:-1]))
-    last_off = last_index(~armed_in)[:, None]
-    return np.asarray(armed_in[:, None] & ~(before > last_off))
+def latch_disarm(
+    armed_in: BoolArray, disarm: BoolArray, last_off: IntArray, k0: int, last_disarm: IntArray
+) -> BoolArray:
+    """The armed state the detector sees on rows ``k0...``: the input, False from the row after
+    an auto-disarm until the input goes False (``AutoDisarm.effective_armed``). ``armed_in`` and
+    ``last_off`` (the last row with the input False, global) ``(w,)``, ``disarm`` ``(w, P)``,
+    ``last_disarm`` the last disarm row before ``k0``."""
+    if not disarm.any():
+        return np.asarray(armed_in[:, None] & ~(last_disarm[None, :] > last_off[:, None]))
+    last_d = last_index(disarm, k0, last_disarm)
+    before = np.concatenate((last_disarm[None], last_d[:-1]))
+    return np.asarray(armed_in[:, None] & ~(before > last_off[:, None]))
 
 
-def delays_us(value_s: float) -> int | None:
-    """A commander delay parameter in microseconds, ``None`` when disabled (<= 0)."""
-    return seconds_to_us(value_s) if np.float32(value_s) > 0 else None
+def delays_us(values_s: Sequence[float]) -> IntArray:
+    """Commander delay parameters in microseconds, -1 where disabled (<= 0)."""
+    return np.array(
+        [seconds_to_us(v) if np.float32(v) > 0 else -1 for v in values_s], dtype=np.int64
+    )
 
 
 # --- the comparisons, once per distinct threshold ----------------------------------------------
@@ -295,9 +422,12 @@ class Column:
     values: npt.NDArray[Any]
     idx: IntArray
 
-    def of(self, cols: IntArray) -> npt.NDArray[Any]:
-        """The ``(n, len(cols))`` values of the points ``cols``."""
-        return np.asarray(self.values[:, self.idx[cols]])
+    def of(self, cols: IntArray, k0: int = 0, k1: int | None = None) -> npt.NDArray[Any]:
+        """The ``(k1 - k0, len(cols))`` values of the points ``cols`` on rows ``k0...k1``."""
+        g = self.idx[cols]
+        if np.all(g == g[0]):  # one group: a broadcast copy is cheaper than a gather
+            return np.repeat(self.values[k0:k1, g[0] : g[0] + 1], g.size, axis=1)
+        return np.asarray(self.values[k0:k1][:, g])
 
 
 def grouped(
@@ -347,9 +477,12 @@ def _land_speed_threshold(t: McThresholds) -> np.float32:
     return F32(F32(0.9) * max(t.land_speed_m_s, F32(0.1)))
 
 
-def features(prep: Prepared, points: Sequence[ParamSet]) -> tuple[Features, list[McThresholds]]:
-    """The comparisons of every distinct threshold, and each point's thresholds."""
+def features(
+    prep: Prepared, points: Sequence[ParamSet]
+) -> tuple[Features, list[McThresholds], Timing]:
+    """The comparisons of every distinct threshold, each point's thresholds, and the timing."""
     pf = prep.profile
+    timing = Timing(prep.t_us, prep.factor3)
     thr = [thresholds(q) for q in points]
     with np.errstate(invalid="ignore", over="ignore"):
         vert_n, vert_w = _vertical(prep, thr)
@@ -399,11 +532,11 @@ def features(prep: Prepared, points: Sequence[ParamSet]) -> tuple[Features, list
         freefall = grouped(
             thr,
             lambda t: (t.ffall_acc_m_s2, t.ffall_us),
-            lambda t: rise(_pick(ff_cond, thr, t), prep.t_us, t.ffall_us, False),
+            lambda t: rise(_pick(ff_cond, thr, t), timing, t.ffall_us, False)[0],
         )
     min8 = None
     if pf.min_thrust_8s_hysteresis:
-        min8 = Column(rise(minimal.values, prep.t_us, MIN_THRUST_HOLD_US, False), minimal.idx)
+        min8 = Column(rise(minimal.values, timing, MIN_THRUST_HOLD_US, False)[0], minimal.idx)
     feats = Features(
         vert_narrow=vert_n,
         vert_wide=vert_w,
@@ -419,7 +552,7 @@ def features(prep: Prepared, points: Sequence[ParamSet]) -> tuple[Features, list
         freefall=freefall,
         min8=min8,
     )
-    return feats, thr
+    return feats, thr, timing
 
 
 def _vertical(prep: Prepared, thr: Sequence[McThresholds]) -> tuple[Column, Column]:
@@ -512,11 +645,10 @@ def _freefall_cond(prep: Prepared, t: McThresholds) -> BoolArray:
     return np.asarray(prep.acc < t.ffall_acc_m_s2)
 
 
-def min_thrust_timer(prep: Prepared, minimal: BoolArray, armed: BoolArray) -> BoolArray:
-    """``_min_thrust_start`` held > 8 s, updated only on armed rows (<= v1.13)."""
-    start = active_run_start(armed, minimal, prep.t_us)
-    t = prep.t_us.reshape((-1,) + (1,) * (armed.ndim - 1))
-    return np.asarray((start > 0) & (t - start > MIN_THRUST_HOLD_US))
+def min_thrust_held(t_start: IntArray, t_us: IntArray) -> BoolArray:
+    """``_min_thrust_start > 0 && now - _min_thrust_start > 8 s`` (start times from
+    :func:`run_start`, rows ``t_us``)."""
+    return np.asarray((t_start > 0) & (t_us[:, None] - t_start > MIN_THRUST_HOLD_US))
 
 
 def stage_delays(thr: Sequence[McThresholds]) -> tuple[IntArray, IntArray]:
