@@ -86,9 +86,6 @@ def test_list_profiles() -> None:
     lines = out.splitlines()
     names = [ln.split()[0] for ln in lines]
     assert code == 0 and names[:3] == ["px4-1.18", "px4-1.8", "px4-1.11"]
-    assert names[3:] == ["px4-mc-1.18", "px4-mc-1.16", "px4-mc-1.13", "px4-mc-1.12"] + [
-        "px4-mc-1.11",
-        "px4-mc-1.10",
-        "px4-mc-1.8",
-    ]
+    mc = ["px4-mc-1.18", "px4-mc-1.16", "px4-mc-1.13", "px4-mc-1.12", "px4-mc-1.11"]
+    assert names[3:] == [*mc, "px4-mc-1.10", "px4-mc-1.8"]
     assert "(default)" in lines[0] and "50 Hz" in lines[1]
