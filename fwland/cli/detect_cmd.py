@@ -1,14 +1,17 @@
-"""``fwland detect``: run PX4's fixed-wing land detector on a detector-cycle CSV (SPEC 9.1)."""
+"""``fwland detect``: run PX4's fixed-wing land detector on a detector-cycle CSV (SPEC 9.1), or
+with ``--vehicle multicopter`` the multicopter one (:mod:`fwland.cli.detect_mc`)."""
 
 from __future__ import annotations
 
 import click
 import numpy as np
 
+from fwland.cli.detect_mc import columns_help, run_mc_detect
 from fwland.core.errors import FwlandError
 from fwland.core.grid import parse_assignments
 from fwland.core.params import make_params, merge_values
 from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, get_profile
+from fwland.core.profiles_mc import DEFAULT_MC_PROFILE, MC_PROFILES
 from fwland.detector.grid import run_fast
 from fwland.detector.inputs import rate_note
 from fwland.detector.model import DetectorOutput
@@ -16,6 +19,7 @@ from fwland.io.cyclecsv import read_inputs_csv, write_output_csv
 from fwland.io.paramsfile import read_params_file
 
 PROFILE_NAMES = ", ".join(PROFILES)
+MC_PROFILE_NAMES = ", ".join(MC_PROFILES)
 
 HELP = """Run PX4's fixed-wing land detector and commander auto-disarm on INPUT.csv, one detector
 cycle per row (columns of SPEC 9.1: t_s, armed, vx_m_s, ..., wz_rad_s), and write OUTPUT.csv
@@ -29,6 +33,14 @@ Examples:
 
 Parameters: profile defaults, then the values in --params, then each --set. Bad input gives
 one line on stderr, exit code 2 and no output file.
+
+With --vehicle multicopter, INPUT.csv is a multicopter detector-cycle table and the detector is
+PX4's MulticopterLandDetector (ground contact, maybe landed, landed, free fall; also the VTOL
+detector in hover), profiles px4-mc-* (docs/multicopter.md):
+
+\b
+  fwland detect --vehicle multicopter mc_cycles.csv -o out.csv --profile px4-mc-1.16
+
 """
 
 
@@ -46,25 +58,40 @@ def _summary(out: DetectorOutput) -> str:
     return text
 
 
-@click.command("detect", help=HELP)
+@click.command("detect", help=HELP + columns_help())
 @click.argument("input_csv", metavar="INPUT.csv")
 @click.option("-o", "--output", metavar="OUTPUT.csv", help="Output CSV (required).")
 @click.option(
-    "--profile", default=DEFAULT_PROFILE, show_default=True, help=f"PX4 profile: {PROFILE_NAMES}."
+    "--profile",
+    default=None,
+    help=f"PX4 profile: {PROFILE_NAMES} [default: {DEFAULT_PROFILE}]; with --vehicle "
+    f"multicopter {MC_PROFILE_NAMES} [default: {DEFAULT_MC_PROFILE}].",
 )
 @click.option("--params", "params_file", metavar="FILE.params", help="QGC .params file to apply.")
 @click.option(
     "--set", "assignments", multiple=True, metavar="NAME=VALUE", help="Set a value (repeatable)."
 )
+@click.option(
+    "--vehicle",
+    type=click.Choice(["fixedwing", "multicopter"]),
+    default="fixedwing",
+    show_default=True,
+    help="Which PX4 land detector (multicopter: also VTOLs in hover).",
+)
 def detect_command(
     input_csv: str,
     output: str | None,
-    profile: str,
+    profile: str | None,
     params_file: str | None,
     assignments: tuple[str, ...],
+    vehicle: str,
 ) -> None:
     if not output:
         raise FwlandError("missing -o OUTPUT.csv (example: fwland detect cycles.csv -o out.csv)")
+    if vehicle == "multicopter":
+        run_mc_detect(input_csv, output, profile or DEFAULT_MC_PROFILE, params_file, assignments)
+        return
+    profile = profile or DEFAULT_PROFILE
     get_profile(profile)
     file_values = read_params_file(params_file, profile).values if params_file else {}
     sets = parse_assignments(assignments, profile)
