@@ -365,6 +365,27 @@ def _first_guess(ctx: _Context, k0: int, k1: int, carry: _Carry) -> _History:
     )
 
 
+def _next_guess(assumed: _History, implied: _History) -> _History:
+    """The next assumption: the implied history up to its first row that differs from the
+    assumption (exact up to there), then the stage states of that row held.
+
+    Rows after the first difference were computed from a wrong assumption, and a wrong stage
+    state can sustain itself (maybe landed assumed False opens the descent gate, ground contact
+    fails, maybe landed stays False): taking them over would move the exact prefix one row per
+    pass. Holding the exact state instead costs one pass per real state change.
+    """
+    differs = (assumed.gc != implied.gc) | (assumed.ml != implied.ml) | (assumed.ld != implied.ld)
+    differs |= assumed.armed != implied.armed
+    first = np.argmax(differs, axis=0)  # every column differs somewhere
+    rows = np.arange(differs.shape[0])[:, None]
+    take = np.minimum(rows, first[None, :])
+
+    def hold(x: BoolArray) -> BoolArray:
+        return np.take_along_axis(x, take, axis=0)
+
+    return _History(hold(implied.gc), hold(implied.ml), hold(implied.ld), implied.armed)
+
+
 @dataclass
 class _Solution:
     gc: BoolArray
@@ -457,7 +478,7 @@ def _solve(inputs: MulticopterInputs, pts: tuple[ParamSet, ...], keep_flags: boo
                 if done.all():
                     break
                 keep = np.flatnonzero(~done)
-                assumed = res.history.take(keep)
+                assumed = _next_guess(assumed.take(keep), res.history.take(keep))
                 todo = todo[keep]
             else:
                 failed[cols[todo]] = True
