@@ -135,3 +135,12 @@ def test_params_files_and_grids_work_for_multicopter_profiles(tmp_path: Path) ->
     grid = parse_grid(["LNDMC_Z_VEL_MAX=0.1:0.5:0.1", "LNDMC_ROT_MAX=10,20"], "px4-mc-1.16")
     points = grid_points(make_params("px4-mc-1.16"), grid)
     assert len(points) == 10 and {q.profile for q in points} == {"px4-mc-1.16"}
+
+
+def test_docs_page_lists_every_profile_and_column() -> None:
+    from fwland.detector.mc_inputs import MC_COLUMNS
+    from fwland.detector.mc_model import MC_OUTPUT_COLUMNS
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "multicopter.md").read_text()
+    for name in (*MC_PROFILES, *MC_COLUMNS, *MC_OUTPUT_COLUMNS):
+        assert name in text, name
