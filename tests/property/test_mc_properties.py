@@ -213,12 +213,19 @@ def _points(data: st.DataObject, profile: str, count: int) -> list[ParamSet]:
 
 @contextmanager
 def window_rows(rows: int) -> Iterator[None]:
-    old = mc_grid.WINDOW_ROWS
+    """The fast form with ``rows``-row windows, and its reference fallback disabled (a test that
+    needed it fails instead of passing on the reference's result)."""
+    old, fallback = mc_grid.WINDOW_ROWS, mc_grid.run_mc_reference
+
+    def refuse(*_args: object) -> None:
+        raise AssertionError("the fast form fell back to the reference")
+
     mc_grid.WINDOW_ROWS = rows
+    mc_grid.run_mc_reference = refuse  # type: ignore[assignment]
     try:
         yield
     finally:
-        mc_grid.WINDOW_ROWS = old
+        mc_grid.WINDOW_ROWS, mc_grid.run_mc_reference = old, fallback
 
 
 STAGES = ("ground_contact", "maybe_landed", "landed", "freefall", "armed", "disarm")

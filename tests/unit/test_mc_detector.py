@@ -356,3 +356,15 @@ def test_time_is_integer_microseconds_and_jitter_is_handled() -> None:
     # the first row at least 333 333 us after the first row with the conditions met
     expected = np.flatnonzero(np.round(t * 1e6) >= round(start * 1e6) + 333_333)[0]
     assert k[0] == expected
+
+
+def test_points_the_passes_cannot_solve_fall_back_to_the_reference_and_are_counted(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from fwland.detector import mc_grid
+
+    monkeypatch.setattr(mc_grid, "MAX_PASSES", 1)  # the first guess is wrong at the landing
+    inputs, p = touchdown(), make_params("px4-mc-1.16")
+    grid = run_mc_grid(inputs, [p, p.with_values({"LNDMC_TRIG_TIME": 2.0})])
+    assert grid.reference_points == 2 and grid.passes == 1
+    np.testing.assert_array_equal(grid.landed[:, 0], run_mc_reference(inputs, p).landed)
