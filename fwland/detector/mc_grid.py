@@ -443,6 +443,8 @@ def _solve(inputs: MulticopterInputs, pts: tuple[ParamSet, ...], keep_flags: boo
             # a quiet stretch is one window however long; other windows have WINDOW_ROWS rows
             k1 = int(ctx.next_loud[k0]) if ctx.quiet[k0] else min(n, k0 + WINDOW_ROWS)
             live = np.flatnonzero(~failed[cols])
+            if live.size == 0:  # every point of the chunk goes to the reference
+                break
             quiet = None if keep_flags else _quiet_pass(ctx, cols[live], k0, k1, carry.take(live))
             if quiet is None and k1 - k0 > WINDOW_ROWS:  # quiet rows, but a point is not
                 k1 = k0 + WINDOW_ROWS
