@@ -27,7 +27,9 @@ Deviations from the firmware, deliberate (each tested in tests/unit/test_mc_dete
   has every validity flag false, which gives the same stages in every release
   (``test_never_received_local_position``).
 - v1.11's descent intent also accepts an acceleration setpoint >= 100 m/s^2 (a reset signal of
-  the position controller); not modelled.
+  the position controller), and the seed rules return "maybe landed" before the first attitude
+  message; neither is representable in the cycle table (no such column; rates are required),
+  so neither is modelled.
 - Float arithmetic is IEEE float32 without fused multiply-add; the commander's v1.13+ extras
   (COM_SPOOLUP_TIME, "landed amid a mission", throw launch) are not modelled (as for fixed-wing).
 """
