@@ -31,7 +31,6 @@ from __future__ import annotations
 import contextlib
 import importlib
 import io
-import struct
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -42,6 +41,7 @@ import numpy.typing as npt
 
 from fwland.core.errors import FwlandError, InputFileError
 from fwland.detector.inputs import DetectorInputs
+from fwland.logs import ulog_scan
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -58,9 +58,6 @@ LAUNCH_WAITING = 0
 VEHICLE_TYPES = {0: "unknown", 1: "rotary wing", 2: "fixed wing", 3: "rover", 4: "airship"}
 #: MAV_TYPE parameter values (MAVLink MAV_TYPE) of fixed-wing airframes.
 MAV_TYPE_FIXED_WING = 1
-#: ULog file header: 7 magic bytes, version byte, uint64 timestamp (ULog spec).
-ULOG_HEADER_SIZE = 16
-ULOG_MAGIC = b"ULog\x01\x12\x35"
 #: ver_sw_release low byte: 255 release, 192+ RC, 128+ beta, 64+ alpha, 0 development.
 RELEASE_TYPES = ((255, ""), (192, "rc"), (128, "beta"), (64, "alpha"), (0, "dev"))
 
@@ -317,40 +314,29 @@ def read_ulog(path: str | Path, *, allow_truncated: bool = False) -> LogData:
 
 def _open(p: Path, allow_truncated: bool, notes: list[str]) -> Any:
     pyulog = _pyulog()
-    with p.open("rb") as fh:
-        head = fh.read(ULOG_HEADER_SIZE)
-    if len(head) < ULOG_HEADER_SIZE or head[:7] != ULOG_MAGIC:
-        raise InputFileError(f"{p}: not a PX4 ULog file (no ULog header); pass a .ulg log")
-    try:
-        with contextlib.redirect_stdout(io.StringIO()):  # pyulog prints its own warnings
-            ulog = pyulog.ULog(str(p))
-    except Exception as exc:  # pyulog raises bare exceptions on broken files
-        raise InputFileError(f"{p}: cannot parse the ULog ({exc}); the file is corrupt") from exc
-    if getattr(ulog, "file_corruption", False):
-        raise InputFileError(
-            f"{p}: the ULog is corrupt (pyulog found invalid messages); re-download the log"
-        )
-    end = _truncated_at(p)
-    if end is not None:
+    scan = ulog_scan.scan_ulog(p)  # bounded; corrupt -> one-line InputFileError (issue 15)
+    if scan.truncated_at is not None:
+        end = scan.truncated_at
         msg = f"{p}: the ULog is truncated (the last message is cut off at byte {end})"
         if not allow_truncated:
             raise InputFileError(f"{msg}; pass --allow-truncated to replay its readable part")
         notes.append(f"{msg}; replayed the readable part")
+    ulog_scan.check_replay_memory(scan)
+    if scan.unknown_messages:
+        notes.append(f"skipped {scan.unknown_messages} messages of unknown type")
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):  # pyulog prints its own warnings
+            ulog = pyulog.ULog(str(p))
+    except Exception as exc:  # pyulog raises bare exceptions on broken files
+        why = " ".join(str(exc).split()) or type(exc).__name__
+        raise InputFileError(f"{p}: cannot parse the ULog ({why}); the file is corrupt") from exc
+    if getattr(ulog, "file_corruption", False):
+        raise InputFileError(
+            f"{p}: the ULog is corrupt (pyulog found invalid messages); re-download the log"
+        )
     if not ulog.data_list:
         raise InputFileError(f"{p}: the ULog contains no logged data")
     return ulog
-
-
-def _truncated_at(p: Path) -> int | None:
-    """Byte offset where a message runs past the end of the file, or None if it ends cleanly."""
-    data = p.read_bytes()
-    pos, n = ULOG_HEADER_SIZE, len(data)
-    while pos + 3 <= n:
-        (size,) = struct.unpack_from("<H", data, pos)
-        if pos + 3 + size > n:
-            return pos
-        pos += 3 + size
-    return pos if pos != n else None
 
 
 def _check_fixed_wing(
