@@ -318,6 +318,8 @@ def _open(p: Path, allow_truncated: bool, notes: list[str]) -> Any:
     if scan.truncated_at is not None:
         end = scan.truncated_at
         msg = f"{p}: the ULog is truncated (the last message is cut off at byte {end})"
+        if not any(t.count for t in scan.topics):
+            raise InputFileError(f"{msg}, before any logged data: nothing to replay")
         if not allow_truncated:
             raise InputFileError(f"{msg}; pass --allow-truncated to replay its readable part")
         notes.append(f"{msg}; replayed the readable part")

@@ -365,6 +365,19 @@ def test_a_file_too_big_for_the_limit_is_refused_before_it_is_read(
         ulog_scan.scan_ulog(path)
 
 
+@needs_logs
+@pytest.mark.parametrize("length", [40, 17_714, 38_591])
+def test_a_log_cut_before_its_data_is_refused_even_when_truncation_is_allowed(
+    tmp_path: Path, length: int
+) -> None:
+    """Cut inside the definitions section, pyulog parses half a message and calls it corrupt."""
+    pytest.importorskip("pyulog")
+    cut = tmp_path / "cut.ulg"
+    cut.write_bytes(FW.read_bytes()[:length])
+    with pytest.raises(InputFileError, match=r"truncated .*, before any logged data: nothing"):
+        ulog.read_ulog(cut, allow_truncated=True)
+
+
 def test_pyulog_errors_become_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     pyulog = pytest.importorskip("pyulog")
 
