@@ -5,17 +5,20 @@ pyulog trusts the file: it expands every subscribed format into one Python objec
 header (reading up to 64 KiB per byte), silently stops reading at the first short message, and
 takes every timestamp at face value. fwland then builds its detector clock over the whole span
 of the logged timestamps, so one flipped high bit in one sample's timestamp (a jump of 2^57 us,
-4567 years) asked numpy for 105 TiB, and a jump of 2^40 us (12.7 days) filled 8 GB. This module
+4567 years) asked numpy for 105 TiB, and a jump of 2^40 us (12.7 days) grew past 6 GB in 24 s
+(``cycle_clock`` and ``held`` over 1.1e8 cycles; pyulog itself read both in 0.2 s). This module
 walks every message of the file once, with work and memory linear in the file size, and refuses
 (:class:`~fwland.core.errors.InputFileError`, one line naming the file, the byte offset and what
 is wrong) anything pyulog would flag as corrupt, anything that would make it stop early without
 saying so, and what no healthy log contains:
 
-- header: the ULog magic; the start timestamp not after the last data (+ :data:`MAX_AHEAD_US`).
+- header: the ULog magic; the start timestamp below :data:`MAX_TIMESTAMP_US` and not after the
+  last data (+ :data:`MAX_AHEAD_US`).
 - flag bits ('B'): only as the first message, 40 bytes or more, no unknown incompatible flag
   (pyulog refuses those too), appended-data offsets increasing, inside the file and after the
   definitions section (pyulog seeks there; the message cut off before an offset is skipped, as
-  pyulog does).
+  pyulog does; pyulog forgets its subscriptions at an offset, so data after one needs a
+  subscription after it).
 - every message header: its size fits in the file; a message that runs past the end is a cut-off
   (truncated) log when its header is plausible, corruption otherwise; type 0, size 0 or an
   unknown type above 10000 bytes (pyulog's own corruption test) is corruption; other unknown
@@ -26,17 +29,18 @@ saying so, and what no healthy log contains:
 - formats ('F'): ASCII ``name:type name;...``; types are the twelve ULog basic types or other
   format names; array sizes 1..65535; no duplicate field names; a name defined twice only with
   the same fields. At subscription the nested formats must exist, nest at most
-  :data:`MAX_NESTING` deep without a cycle, flatten to at most 65533 bytes (the largest data
-  payload a uint16 size allows) and, over all subscriptions, at most :data:`MAX_TOTAL_FIELDS`
-  fields (pyulog allocates one object per flattened field); the format has a top-level
-  ``uint64_t timestamp`` (pyulog reads 8 bytes there, and aborts reading without one).
+  :data:`MAX_NESTING` deep without a cycle, give a record (without trailing padding) of at most
+  65533 bytes (the largest data payload a uint16 size allows) and, over all subscriptions, at
+  most :data:`MAX_TOTAL_FIELDS` fields (pyulog allocates one object per flattened field); the
+  format has a top-level ``uint64_t timestamp`` (pyulog reads 8 bytes there, and aborts reading
+  without one).
 - subscriptions ('A'): an existing format, a msg_id used once (pyulog would drop the earlier
   subscription's data).
 - data ('D'): after its subscription, payload exactly the record size pyulog expects (the format
-  minus trailing ``_padding`` fields); timestamps: none more than :data:`MAX_AHEAD_US` ahead of
-  every earlier data timestamp and the header start; within one msg_id none more than
-  :data:`MAX_BACKWARD_US` before the previous one (the ULog spec requires them monotonic;
-  timestamp 0 is skipped, PX4 publishes some topics with it).
+  minus trailing ``_padding`` fields); timestamps: below :data:`MAX_TIMESTAMP_US`, none more
+  than :data:`MAX_AHEAD_US` ahead of every earlier data timestamp and the header start; within
+  one msg_id none more than :data:`MAX_BACKWARD_US` before the previous one (the ULog spec
+  requires them monotonic; timestamp 0 is skipped, PX4 publishes some topics with it).
 - info, parameters ('I', 'M', 'P', 'Q'): a key ``type name`` that fits the message; a value of
   exactly the type's size for basic types and arrays of them; parameters are int32_t or float
   (the ULog spec's only parameter types); ``ver_sw_release`` an integer.
