@@ -5,8 +5,8 @@ Each package's ``__init__`` docstring declares what it may import, in a sentence
 package.``). This test reads those sentences and checks every import of every module against
 them: top-level imports and imports inside functions, absolute and relative. It also fails on
 any import cycle, between packages or between modules of one package, and checks the
-third-party libraries each package may use (the pure stages: stdlib, numpy and filterpy only;
-jsbsim only in ``fwland.sim``, pyulog only in ``fwland.logs``, dask only in ``fwland.study``,
+third-party libraries each package may use (the pure stages: stdlib, numpy, scipy and filterpy
+only; jsbsim only in ``fwland.sim``, pyulog only in ``fwland.logs``, dask only in ``fwland.study``,
 click and tqdm only in ``fwland.cli``, matplotlib only in ``fwland.io.plotting``).
 
 The checker itself is tested on small made-up trees, so a passing run means something.
@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[2] / "fwland"
 #: Packages that make up the pure core: no files, no clocks, no printing (DESIGN house rules).
 PURE = ("core", "detector", "sensing", "metrics")
 #: Third-party libraries the pure packages may import.
-PURE_THIRD_PARTY = frozenset({"numpy", "filterpy"})
+PURE_THIRD_PARTY = frozenset({"numpy", "scipy", "filterpy"})
 #: Third-party library -> the only module (or package) allowed to import it.
 OWNERS = {
     "jsbsim": "fwland.sim.session",
@@ -289,7 +289,7 @@ def test_checker_finds_a_cycle_inside_one_package(tmp_path: Path) -> None:
 
 def test_checker_finds_third_party_outside_its_owner(tmp_path: Path) -> None:
     files = {**_BASE, "core/__init__.py": '"""It may import no other fwland package."""\n'}
-    root = _tree(tmp_path, {**files, "core/x.py": "import scipy\nimport click\n"})
+    root = _tree(tmp_path, {**files, "core/x.py": "import pandas\nimport click\n"})
     found = violations(root)
-    assert any("pure (core) but imports scipy" in f for f in found), found
+    assert any("pure (core) but imports pandas" in f for f in found), found
     assert any("imports click; only fwland.cli may" in f for f in found), found
