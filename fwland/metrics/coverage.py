@@ -191,9 +191,12 @@ def check_coverage(
     seed: int = 0,
     confidence: float = 0.95,
     bound: str = "profile",
+    weighted_method: str = "estimate",
 ) -> CoverageResult:
     """Repeat the estimate ``repetitions`` times on seeded samples (module docstring); each
-    repetition has its own stream ``fwland.core.seeding.rng(seed, case, repetition)``."""
+    repetition has its own stream ``fwland.core.seeding.rng(seed, case, repetition)``.
+    ``bound`` and ``weighted_method`` select the variants of
+    :func:`fwland.metrics.risk.event_rate` (the defaults are the estimator's)."""
     ub = np.empty(repetitions)
     tail = np.zeros(repetitions, dtype=bool)
     zero = np.zeros(repetitions, dtype=bool)
@@ -201,7 +204,15 @@ def check_coverage(
         g = seeded_rng(seed, "coverage", case.name, r)
         m, w = case.sample(g, case.runs_n)
         max_w = 1.0 / DEFENSIVE if w is not None else None
-        est = event_rate(m, weights=w, confidence=confidence, bound=bound, rng=g, max_weight=max_w)
+        est = event_rate(
+            m,
+            weights=w,
+            confidence=confidence,
+            bound=bound,
+            rng=g,
+            max_weight=max_w,
+            weighted_method=weighted_method,
+        )
         ub[r] = est.upper
         tail[r] = est.method == "tail"
         zero[r] = est.events_n == 0

@@ -91,12 +91,14 @@ def event_rate(
     bound: str = "profile",
     rng: np.random.Generator | None = None,
     max_weight: float | None = None,
+    weighted_method: str = "estimate",
 ) -> EventRate:
     """The rate of ``event`` from the runs' ``margins`` ``(n,)`` (module docstring).
 
     ``weights``: importance weights ``p/q`` per run; ``flight_hours``: airborne hours per run
     ``(n,)``; ``bound`` and ``rng``: the tail bound (:func:`fwland.metrics.tails.tail_probability`);
-    ``max_weight``: the largest weight the importance design allows (zero weighted events).
+    ``max_weight``: the largest weight the importance design allows (zero weighted events);
+    ``weighted_method``: :func:`fwland.metrics.rates.weighted_rate`'s method.
     """
     m = np.asarray(margins, dtype=np.float64)
     w = None if weights is None else np.asarray(weights, dtype=np.float64)
@@ -111,7 +113,7 @@ def event_rate(
     if w is None:
         counts = count_rate(events, confidence)
     else:
-        counts = weighted_rate(events, w, confidence, max_weight=max_weight)
+        counts = weighted_rate(events, w, confidence, weighted_method, max_weight)
     k = int(events.sum())
     tail: TailEstimate | None = None
     method, rate, upper = "counts", counts.rate, counts.upper

@@ -20,9 +20,10 @@ so the second factor is that survival function at ``y = u``.
   grid from 20 to about ``sqrt(N)`` (the share of exceedances must shrink as the runs grow, or
   the bias of the approximation outgrows the shrinking statistical error: measured, with 5 %
   of 5000 runs the bound covered a Student-t(4) truth in 79 % of repetitions, with
-  ``sqrt(N)`` in 91 %); the chosen one has the most exceedances whose fitted shape still lies
-  within 1.96 standard errors (``(1 + xi)/sqrt(k')``) of the shape fitted at every higher
-  threshold ``k' < k``.
+  ``sqrt(N)`` in 91 %); the chosen one has the most exceedances whose fitted shape lies within
+  1.96 standard errors (``(1 + xi)/sqrt(k')``) of the median of the shapes fitted at the higher
+  thresholds ``k' < k`` (a median, so that one noisy fit at the most extreme candidate cannot
+  veto every threshold below it).
 - **Bound** (:func:`tail_probability`), by default the profile likelihood of ``P(margin < 0)``
   in the joint model (binomial count of exceedances, GPD of their sizes): the largest
   probability whose deviance is within the one-sided chi-square(1) quantile, found on a
@@ -159,8 +160,9 @@ def fit_gpd(y: npt.ArrayLike, weights: npt.ArrayLike | None = None) -> GpdFit:
 
 @dataclass(frozen=True)
 class Threshold:
-    """A threshold choice: ``u`` (margin units), its exceedance count and the shapes fitted
-    at every candidate (for a stability plot)."""
+    """A threshold choice: ``u`` (margin units), its exceedance count, whether its shape agreed
+    with the more extreme candidates' (False: none did, the most extreme candidate is used)
+    and the shapes fitted at every candidate (for a stability plot)."""
 
     u: float
     exceedances_n: int
@@ -207,18 +209,19 @@ def choose_threshold(
         fits.append((k, u, fit_gpd(u - m[:k], w[:k]).shape))
     if not fits:
         return None
-    chosen = fits[0]
-    for i, (k, u, xi) in enumerate(fits):
-        ok = all(
-            abs(xi - xj) <= 1.96 * (1.0 + max(xj, -0.5)) / math.sqrt(kj) for kj, _, xj in fits[:i]
-        )
-        if not ok:
+    chosen, stable = fits[0], False
+    for i in range(len(fits) - 1, 0, -1):  # the largest k whose shape the tail agrees with
+        k, _u, xi = fits[i]
+        higher = fits[:i]  # fewer, more extreme exceedances
+        ref = float(np.median([f[2] for f in higher]))
+        k_ref = float(np.median([f[0] for f in higher]))
+        if abs(xi - ref) <= 1.96 * (1.0 + max(ref, -0.5)) / math.sqrt(k_ref):
+            chosen, stable = fits[i], True
             break
-        chosen = (k, u, xi)
     return Threshold(
         u=chosen[1],
         exceedances_n=chosen[0],
-        stable=len(fits) > 1 and chosen is not fits[0],
+        stable=stable,
         candidates_k=tuple(f[0] for f in fits),
         candidates_shape=tuple(f[2] for f in fits),
     )
