@@ -118,3 +118,23 @@ def test_cross_entropy_update_validation_and_small_elites() -> None:
         cross_entropy_update(design, v, np.full(50, np.nan))
     step = cross_entropy_update(design, v, np.arange(50.0))  # level = 10 % quantile > 0
     assert step.elite_n >= 5 and step.level > 0
+
+
+def test_a_mixture_of_rounds_draws_and_weighs_every_component() -> None:
+    base = ImportanceDesign((Driver("x", Normal(0.0, 1.0), Normal(4.0, 0.5)),), defensive=0.2)
+    mixed = ImportanceDesign(base.drivers, 0.2, earlier=((Normal(2.0, 0.7),),))
+    assert len(mixed.components) == 2
+    v = draw(mixed, rng(6, "mix"), 100_000)
+    x = v["x"].astype(float)
+    # 20 % nominal, 40 % each proposal: the middle component fills the gap between them
+    assert np.mean((x > 1.5) & (x < 2.5)) == pytest.approx(
+        0.2 * (stats.norm.cdf(2.5) - stats.norm.cdf(1.5))
+        + 0.4 * (stats.norm.cdf(2.5, 2, 0.7) - stats.norm.cdf(1.5, 2, 0.7))
+        + 0.4 * (stats.norm.cdf(2.5, 4, 0.5) - stats.norm.cdf(1.5, 4, 0.5)),
+        abs=0.005,
+    )
+    w = weights(mixed, v)
+    assert np.mean(w) == pytest.approx(1.0, abs=0.01)
+    assert w.max() <= mixed.max_weight
+    with pytest.raises(ValueError, match="one distribution per driver"):
+        ImportanceDesign(base.drivers, 0.2, earlier=((Normal(0, 1), Normal(0, 1)),))
