@@ -234,15 +234,23 @@ def _disarms(axis: Axis, sig: MarginSignals, ctx: _Context, disarm_s: float) -> 
     rows, ed = rows[some], ed[some]
     v = axis.range_max(ed, rows)
     q = axis.range_max(ctx.arm_start[rows], ed - 1)
+    q_inf = q == np.inf
+    vals = np.where(q_inf, v, np.inf)
+    keep = ~q_inf
     kind = ctx.airborne[rows] + 2 * ctx.in_hand[rows] + 4 * ctx.arm_start[rows]
-    keep = q < np.inf
     for k in np.unique(kind).tolist():
         sel = np.flatnonzero(kind == k)
-        vals = np.where(q[sel] == np.inf, v[sel], np.inf)
-        run = np.minimum.accumulate(vals, axis=0)
-        prev = np.vstack([np.full((1, p), np.inf), run[:-1]])
-        keep[sel] |= (q[sel] == np.inf) & (v[sel] < prev)
-    return Intervals.dense(rows, np.where(keep, v, np.inf), q)
+        part: slice | npt.NDArray[np.int64] = sel
+        if sel[-1] - sel[0] + 1 == sel.size:  # one contiguous block: views, no copies
+            part = slice(int(sel[0]), int(sel[-1]) + 1)
+        run = np.minimum.accumulate(vals[part], axis=0)
+        first, rest = sel[0], sel[1:]
+        keep[first] |= q_inf[first]
+        if rest.size:
+            later = slice(int(rest[0]), int(rest[-1]) + 1) if isinstance(part, slice) else rest
+            keep[later] |= q_inf[later] & (v[later] < run[:-1])
+    r, c = np.nonzero(keep & (v < q))
+    return Intervals(rows[r].astype(np.int64), c.astype(np.int64), v[r, c], q[r, c], p)
 
 
 def _families(
@@ -285,8 +293,8 @@ def _missed_bound(axis: Axis, ctx: _Context, kd: IntArray | None, end: bool = Tr
     if ctx.i_ref >= n:
         return np.full(p, np.inf)
     rows = np.arange(ctx.i_ref, max(ctx.i_h + 1, ctx.i_ref))
-    seg = w[rows] if rows.size else np.full((0, p), np.inf)
-    if kd is not None and rows.size:
+    seg = w[ctx.i_ref : ctx.i_ref + rows.size]  # contiguous: a view
+    if kd is not None and rows.size and (kd <= rows[-1]).any():
         seg = np.where(rows[:, None] >= kd[None, :], -np.inf, seg)
     bound = seg.min(axis=0) if rows.size else np.full(p, np.inf)
     if end and ctx.parked_end:
