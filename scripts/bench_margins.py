@@ -24,11 +24,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from fwland.core.params import make_params  # noqa: E402
-from fwland.detector.grid import run_grid  # noqa: E402
-from fwland.metrics.margin_axes import margin_signals  # noqa: E402
-from fwland.metrics.margins import run_margins  # noqa: E402
-from tests.property.margin_cases import KINDS, make_case  # noqa: E402
+from fwland.core.params import make_params
+from fwland.detector.grid import run_grid
+from fwland.metrics.margin_axes import margin_signals
+from fwland.metrics.margins import run_margins
+from tests.property.margin_cases import KINDS, make_case
 
 
 def best(fn, repeat: int) -> float:  # type: ignore[no-untyped-def]
