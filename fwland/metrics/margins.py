@@ -41,15 +41,20 @@ and ``disarm_in_hand`` need a launch, ``missed_landing`` a landing), as the rate
 run with the gate "armed input, fresh local position, clamp wherever requested" (the fast
 detector's first pass). The detector differs from that only through feedback: after the first
 auto-disarm it is disarmed (raw True, filters frozen) until re-armed, and a requested clamp
-holds only where landed was True the cycle before. The event tests above are therefore exact
-up to the first auto-disarm (which the commander rule gives open-loop, too), and
-``exact[p]`` says whether, at the setting and just past the boundary, (a) the open-loop event
-agrees with the one that accounts for the first disarm (e.g. a disarm in the hand before the
-flight rules out a false landing later), (b) every requested clamp run began while landed, (c)
-no re-arm follows the first disarm, and (d) COM_DISARM_PRFLT is off (<= 0, the fixed-wing
-default). Where ``exact`` is False the margin is the open-loop one: it never claims more
-safety than the detector has for feedback through a disarm (the open-loop event set contains
-the true one), but after a failed clamp assumption or a re-arm it is only an approximation.
+holds only where landed was True the cycle before. The first auto-disarm is itself given by
+the commander rule open loop, so the events up to it are exact. ``exact[p]`` is True when, on
+the whole segment from the setting to just past the boundary: (a) no auto-disarm that could
+pre-empt the event meets the segment (a disarm in the hand before the flight rules out a
+false landing later; for the disarm events, no disarm elsewhere comes before theirs; for a
+missed landing, none before touchdown, and none at all where the "flying when parked at the
+end" clause decides), and the open-loop and feedback-aware events agree at both ends; (b)
+every requested clamp run began while landed; (c) landed held at every re-arm and no disarm
+precedes a re-arm; (d) COM_DISARM_PRFLT is off (<= 0, the fixed-wing default). Where
+``exact`` is False the margin is the open-loop one: it never claims more safety than the
+detector has for feedback through a disarm (the open-loop event set contains the true one),
+but after a failed clamp assumption or a re-arm it is only an approximation. The missed-landing
+end clause is settled exactly where every setting between the horizon boundary and the end
+clause's brings an auto-disarm (:func:`_missed_open`).
 
 Deliberate deviation: the false-disarm interval rule measures airborne time with the prefix
 sums :func:`fwland.metrics.per_run.run_metrics` uses, so a duration equal to the window up to
