@@ -4,7 +4,7 @@ One flight-like synthetic run (tests/property/margin_cases.py: an approach, a ha
 parked in wind) at 100 Hz, a ``--points`` grid of LNDFW_AIRSPD_MAX x LNDFW_VELI_MAX; prints,
 measured in this one run (best of ``--repeat``):
 
-- ``grid_s``: :func:`fwland.detector.grid.run_grid` for the grid;
+- ``grid_s``: :func:`fwland.detector.fast.run_grid` for the grid;
 - ``margins_s``: :func:`fwland.metrics.margin_axes.margin_signals` + :func:`run_margins`
   (5 events x 5 axes) for the same grid;
 - ``margins_over_grid``: their ratio.
@@ -25,7 +25,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from fwland.core.params import make_params
-from fwland.detector.grid import run_grid
+from fwland.detector.fast import run_grid
 from fwland.metrics.margin_axes import margin_signals
 from fwland.metrics.margins import run_margins
 from tests.property.margin_cases import KINDS, make_case

@@ -33,7 +33,7 @@ the trigger axis ``W_lo`` unless raw is False somewhere in the range. That keeps
 ``O(n P)``.
 
 The filters are PX4's parameter-free ones run with the gate "armed input, fresh local
-position, no clamp requested" (the fast form's first pass, :mod:`fwland.detector.grid`);
+position, no clamp requested" (the fast form's first pass, :mod:`fwland.detector.fast`);
 :mod:`fwland.metrics.margins` states when that open-loop view is the detector's.
 """
 
@@ -47,7 +47,7 @@ import numpy.typing as npt
 
 from fwland.core.params import ParamSet
 from fwland.core.profiles import Profile, get_profile
-from fwland.detector.grid_landed import filter_pass, prepare, thresholds
+from fwland.detector.fast_landed import filter_pass, prepare, thresholds
 from fwland.detector.hysteresis import earliest_elapsed_index, seconds_to_us
 from fwland.detector.inputs import DetectorInputs
 from fwland.detector.model import trigger_time_s

@@ -13,11 +13,11 @@ in the parameter's unit (m/s, m/s^2, s); ``+inf`` when no value of the parameter
 event, ``-inf`` when none prevents it. ``toward`` says which way the nearest boundary lies
 (+1: raise the parameter, -1: lower it). Moving the parameter by a little more than
 ``|margin|`` in that direction flips the event; moving it by less does not (the property
-tests check this against :func:`fwland.detector.grid.run_grid` and
-:func:`fwland.metrics.per_run.run_metrics_reference`). So P(margin < 0) over runs is the
+tests check this against :func:`fwland.detector.fast.run_grid` and
+:func:`fwland.metrics.reference.run_metrics_reference`). So P(margin < 0) over runs is the
 event's rate at the setting, and the margin's distribution says how close the runs came.
 
-The events are those of :mod:`fwland.metrics.per_run`, exactly (``t`` on the detector cycles,
+The events are those of :mod:`fwland.metrics.reference`, exactly (``t`` on the detector cycles,
 ``W`` the landed boundary of :mod:`fwland.metrics.margin_axes`: landed at k iff z > W_k):
 
 - ``false_landed``: landed rises at an airborne cycle k >= 1 (``W_k < z <= W_{k-1}``), or the
@@ -35,7 +35,7 @@ The events are those of :mod:`fwland.metrics.per_run`, exactly (``t`` on the det
 
 Runs outside an event's subset get ``nan`` (failed launches everywhere; ``premature_takeoff``
 and ``disarm_in_hand`` need a launch, ``missed_landing`` a landing), as the rates of
-:class:`fwland.metrics.per_run.Aggregator` do.
+:class:`fwland.study.aggregate.Aggregator` do.
 
 **Open loop, and when it is exact.** The margins are computed from the parameter-free filters
 run with the gate "armed input, fresh local position, clamp wherever requested" (the fast
@@ -57,7 +57,7 @@ end clause is settled exactly where every setting between the horizon boundary a
 clause's brings an auto-disarm (:func:`_missed_open`).
 
 Deliberate deviation: the false-disarm interval rule measures airborne time with the prefix
-sums :func:`fwland.metrics.per_run.run_metrics` uses, so a duration equal to the window up to
+sums :func:`fwland.metrics.fast.run_metrics` uses, so a duration equal to the window up to
 rounding may come out either way in the two (at exact equality only).
 """
 
@@ -74,15 +74,16 @@ from fwland.core.params import ParamSet
 from fwland.detector.commander import arming_start_index
 from fwland.detector.hysteresis import earliest_elapsed_index, seconds_to_us
 from fwland.detector.model import trigger_time_s
+from fwland.metrics.definitions import MetricSettings
 from fwland.metrics.intervals import Intervals, signed_distance
 from fwland.metrics.margin_axes import AXES, Axis, MarginSignals, axes_for
-from fwland.metrics.per_run import MetricSettings, Truth
+from fwland.metrics.truth import Truth
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 IntArray = npt.NDArray[np.int64]
 
-#: Bad events with margins, named as in :mod:`fwland.metrics.per_run`.
+#: Bad events with margins, named as in :mod:`fwland.metrics.reference`.
 EVENTS: tuple[str, ...] = (
     "false_landed",
     "false_disarm",
@@ -207,7 +208,7 @@ def _context(sig: MarginSignals, truth: Truth, settings: MetricSettings) -> _Con
 
 def _window_end(ctx: _Context, start: IntArray, window_s: float) -> IntArray:
     """First cycle j >= start with airborne time over [start, j] >= window (n: never), with
-    the prefix-sum arithmetic of :func:`fwland.metrics.per_run.run_metrics`."""
+    the prefix-sum arithmetic of :func:`fwland.metrics.fast.run_metrics`."""
     c = ctx.cum_air
     base = c[start]
     j = np.searchsorted(c, base + window_s, side="left") - 2  # one early: rounding below
@@ -434,7 +435,7 @@ def run_margins(
     """Every event's margin along every axis, for one run at each of ``points``.
 
     ``sig``: :func:`fwland.metrics.margin_axes.margin_signals` of the run's detector inputs;
-    ``truth``: the run's truth on the same cycles (:func:`fwland.metrics.per_run.truth_at`);
+    ``truth``: the run's truth on the same cycles (:func:`fwland.metrics.truth.truth_at`);
     ``points``: the grid (one profile, that of ``sig``). Vectorised over the points sharing
     (LNDFW_TRIG_TIME, COM_DISARM_LAND, COM_DISARM_PRFLT > 0).
     """

@@ -24,7 +24,7 @@ import numpy as np
 
 from fwland.core.params import ParamSet, make_params
 from fwland.detector.inputs import DetectorInputs
-from fwland.metrics.per_run import Truth
+from fwland.metrics.truth import Truth
 from tests.property.test_detector_properties import Knobs, make_trace
 
 KINDS = ("approach", "hand", "ground")

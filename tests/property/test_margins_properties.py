@@ -2,8 +2,8 @@
 
 For flight-like runs (tests/property/margin_cases.py) and random settings, wherever a margin
 says it is exact and is finite: (1) its sign is the event the detector
-(:func:`fwland.detector.grid.run_grid`) and the metrics
-(:func:`fwland.metrics.per_run.run_metrics_reference`) report at the setting; (2) moving the
+(:func:`fwland.detector.fast.run_grid`) and the metrics
+(:func:`fwland.metrics.reference.run_metrics_reference`) report at the setting; (2) moving the
 parameter toward the boundary by a little more than the margin flips the event; (3) moving it
 by a little less does not. A last test keeps this from being vacuous: events happen, most
 margins are exact, and moving past the boundary is actually tried for every event.
@@ -20,10 +20,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fwland.core.params import ParamSet, canonical_name, param_specs
-from fwland.detector.grid import run_grid
+from fwland.detector.fast import run_grid
 from fwland.metrics.margin_axes import AXES, TRIGGER_AXIS, margin_signals
 from fwland.metrics.margins import EVENTS, run_margins
-from fwland.metrics.per_run import run_metrics_reference
+from fwland.metrics.reference import run_metrics_reference
 from tests.property.margin_cases import KINDS, Case, make_case, messy_case, random_point
 
 #: Step past a boundary, relative to max(1, |setting|): a few float32 ulps (the detector

@@ -16,11 +16,13 @@ import numpy as np
 import pytest
 
 from fwland.core.params import ParamSet, make_params
-from fwland.detector.grid import run_grid
+from fwland.detector.fast import run_grid
 from fwland.detector.inputs import DetectorInputs
+from fwland.metrics.definitions import MetricSettings
 from fwland.metrics.margin_axes import margin_signals
 from fwland.metrics.margins import EVENTS, RunMargins, run_margins
-from fwland.metrics.per_run import MetricSettings, Truth, run_metrics_reference
+from fwland.metrics.reference import run_metrics_reference
+from fwland.metrics.truth import Truth
 
 N = 1000
 
