@@ -94,6 +94,8 @@ PARAMETERS: tuple[ParamRow, ...] = (
              "... for longer than this"),
     ParamRow("FW_LAUN_MOT_DEL",  "s",     _REAL, ((0.0, 0.0, 10.0),   _,                  _),
              "motor stays idle this long after the launch is detected"),
+    ParamRow("RWTO_TKOFF",       "bool",  _INT,  ((0.0, 0.0, 1.0),    _,                  _),
+             "runway takeoff; PX4 then runs no launch detection (no launch clamp)"),
 )
 # fmt: on
 del _
@@ -136,6 +138,11 @@ class Profile:
         params: PX4 parameter name -> (default, min, max) for every parameter of the release
             (the profile's column of :data:`PARAMETERS`).
         notes: one line for ``fwland params``.
+        gravity_compensated_accel: F_acc filters the horizontal norm of the specific force
+            rotated into the earth frame with the attitude quaternion plus gravity (PX4 PR
+            #28216, px4-main), updated only once an attitude has been received; else the norm
+            of the body x/y specific force (every older release). The detector then needs the
+            attitude input columns (docs/file-formats.md).
     """
 
     name: str
@@ -151,6 +158,7 @@ class Profile:
     accel_param: str
     params: Mapping[str, Range] = field(default_factory=dict)
     notes: str = ""
+    gravity_compensated_accel: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
@@ -221,9 +229,28 @@ PX4_1_11 = Profile(
     notes="validated airspeed resets F_as; no 0.7 factor, no rotation check, no clamp, 2 s",
 )
 
+PX4_MAIN = Profile(
+    name="px4-main",
+    px4_release="main (2026-08, after PR #28216; FixedwingLandDetector.cpp @01486656)",
+    rate_hz=100.0,  # unchanged: once per local-position sample
+    lpos_timeout_s=1.0,
+    airspeed_validity=True,
+    invalid_airspeed_vxy_factor=0.7,
+    vxy_validity=True,
+    rotation_check=True,
+    launch_clamp=True,
+    fixed_trig_time_s=None,
+    accel_param="LNDFW_XYACC_MAX",
+    # No parameter changed between release/1.18 and main (land_detector_params_fw.yaml
+    # @01486656 only re-describes LNDFW_XYACC_MAX): px4-main shares px4-1.18's column.
+    params=table_column("px4-1.18"),
+    notes="px4-1.18 + gravity-compensated earth-frame F_acc (PR #28216); needs the attitude",
+    gravity_compensated_accel=True,
+)
+
 #: All profiles by name, in display order.
 PROFILES: Mapping[str, Profile] = MappingProxyType(
-    {p.name: p for p in (PX4_1_18, PX4_1_8, PX4_1_11)}
+    {p.name: p for p in (PX4_1_18, PX4_1_8, PX4_1_11, PX4_MAIN)}
 )
 
 #: The profile used when none is given.

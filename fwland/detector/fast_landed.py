@@ -28,7 +28,7 @@ from fwland.core.params import ParamSet
 from fwland.core.profiles import Profile
 from fwland.detector import model as m
 from fwland.detector.hysteresis import earliest_elapsed_index, seconds_to_us
-from fwland.detector.inputs import DetectorInputs
+from fwland.detector.inputs import ATTITUDE_COLUMNS, DetectorInputs
 
 Filters = tuple[npt.NDArray[np.float32], ...]
 
@@ -47,12 +47,42 @@ class Prepared:
     xy_reset: BoolArray  # F_xy := 0
     as_invalid: BoolArray  # F_as := 0, 0.7 factor
     rot_check: BoolArray  # both speeds invalid
+    acc_update: BoolArray  # F_acc steps (px4-main: an attitude has been received)
     b_u: tuple[FloatArray, ...]  # f32(b * u) per filter, as float64, filter order xy z as acc rot
+
+
+def earth_horizontal_accel(
+    q: tuple[npt.NDArray[np.float32], ...],
+    ax: npt.NDArray[np.float32],
+    ay: npt.NDArray[np.float32],
+    az: npt.NDArray[np.float32],
+) -> npt.NDArray[np.float32]:
+    """px4-main's F_acc input for every row: ``|(q * [0, a] * q^-1 + (0, 0, g)).xy()|`` in float32.
+
+    Element-wise float32 numpy operations in the order of
+    :func:`fwland.detector.reference.earth_horizontal_accel` (``matrix::Quaternion``), so each
+    row is bit-identical to the reference.
+    """
+    f32 = np.float32
+    q0, q1, q2, q3 = q
+    zero = np.zeros_like(ax)
+    # p = q * (0, a)
+    p0 = q0 * zero - q1 * ax - q2 * ay - q3 * az
+    p1 = q1 * zero + q0 * ax - q3 * ay + q2 * az
+    p2 = q2 * zero + q3 * ax + q0 * ay - q1 * az
+    p3 = q3 * zero - q2 * ax + q1 * ay + q0 * az
+    n = zero + q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3
+    i0, i1, i2, i3 = q0 / n, -q1 / n, -q2 / n, -q3 / n
+    # r = p * q^-1, x and y only
+    r1 = p1 * i0 + p0 * i1 - p3 * i2 + p2 * i3
+    r2 = p2 * i0 + p3 * i1 + p0 * i2 - p1 * i3
+    e_n, e_e = r1 + f32(0), r2 + f32(0)
+    return np.asarray(np.sqrt(zero + e_n * e_n + e_e * e_e), dtype=f32)
 
 
 def prepare(inputs: DetectorInputs, profile: Profile) -> Prepared:
     f32 = np.float32
-    with np.errstate(over="ignore", invalid="ignore"):
+    with np.errstate(all="ignore"):
         vx, vy, vz = (
             inputs.vx_m_s.astype(f32),
             inputs.vy_m_s.astype(f32),
@@ -65,11 +95,16 @@ def prepare(inputs: DetectorInputs, profile: Profile) -> Prepared:
             inputs.wy_rad_s.astype(f32),
             inputs.wz_rad_s.astype(f32),
         )
+        if profile.gravity_compensated_accel:
+            q = tuple(getattr(inputs, c).astype(f32) for c in ATTITUDE_COLUMNS)
+            acc_hor = earth_horizontal_accel(q, ax, ay, inputs.az_m_s2.astype(f32))
+        else:
+            acc_hor = np.sqrt(ax * ax + ay * ay)
         b_u = (
             m.B_XY * np.sqrt(vx * vx + vy * vy),
             m.B_Z * np.abs(vz),
             m.B_AS * tas,
-            m.B_ACC * np.sqrt(ax * ax + ay * ay),
+            m.B_ACC * acc_hor,
             m.B_ROT * np.sqrt(wx * wx + wy * wy + wz * wz),
         )
         age_us = np.round(inputs.lpos_age_s * 1e6)
@@ -89,6 +124,11 @@ def prepare(inputs: DetectorInputs, profile: Profile) -> Prepared:
         xy_reset=~inputs.v_xy_valid if profile.vxy_validity else no,
         as_invalid=as_invalid,
         rot_check=(as_invalid & ~inputs.v_xy_valid) if profile.rotation_check else no,
+        acc_update=(
+            np.asarray(inputs.q_received)
+            if profile.gravity_compensated_accel
+            else np.ones(n, dtype=np.bool_)
+        ),
         b_u=tuple(np.asarray(b, dtype=np.float64) for b in b_u),
     )
 
@@ -106,6 +146,7 @@ def filter_pass(prep: Prepared, gate: BoolArray) -> tuple[npt.NDArray[np.float32
     axy, az, aas, aacc, arot = (float(a) for a in (m.A_XY, m.A_Z, m.A_AS, m.A_ACC, m.A_ROT))
     bxy, bz, bas, bacc, brot = (b.tolist() for b in prep.b_u)
     xy_reset, as_reset = prep.xy_reset.tolist(), prep.as_invalid.tolist()
+    acc_update = prep.acc_update.tolist()
     fxy = fz = fas = facc = frot = 0.0
     out = [array("f", bytes(4 * n)) for _ in range(5)]
     oxy, oz, oas, oacc, orot = out
@@ -129,9 +170,10 @@ def filter_pass(prep: Prepared, gate: BoolArray) -> tuple[npt.NDArray[np.float32
                 r[0] = aas * fas
                 r[0] = r[0] + bas[k]
                 fas = r[0]
-            r[0] = aacc * facc
-            r[0] = r[0] + bacc[k]
-            facc = r[0]
+            if acc_update[k]:
+                r[0] = aacc * facc
+                r[0] = r[0] + bacc[k]
+                facc = r[0]
             r[0] = arot * frot
             r[0] = r[0] + brot[k]
             if isfinite(r[0]):

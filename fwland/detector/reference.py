@@ -22,6 +22,22 @@ Faithfulness notes and deliberate deviations (tests in tests/unit/test_detector*
 - Auto-disarm uses the v1.18 commander rule (:mod:`fwland.detector.commander`) in every
   profile; after it fires, the detector sees disarmed until the armed input goes False and
   True again (``test_disarm_freezes_the_detector_until_rearmed``).
+
+px4-main (``Profile.gravity_compensated_accel``), the differences from px4-1.18, each checked
+in PX4-Autopilot (docs/profiles.md has the full list with the versions read):
+
+- F_acc's input (PR #28216, ``src/modules/land_detector/FixedwingLandDetector.cpp``
+  @014866564299): ``acc_hor = |(Quatf(q).rotateVector(a) + (0, 0, g)).xy()|`` instead of
+  ``|(a_x, a_y)|``, computed in the order of ``matrix::Quaternion::rotateVector`` (``q * [0, a] *
+  q.inversed()``, ``src/lib/matrix/matrix/Quaternion.hpp`` @a73efd9c) and ``Vector::norm``
+  (``Vector.hpp`` @b84ed9fc), g = ``CONSTANTS_ONE_G`` = 9.80665f (:func:`earth_horizontal_accel`).
+- F_acc is updated only when ``_vehicle_attitude_sub.copy()`` succeeds, i.e. once
+  vehicle_attitude has been published (``q_received``); before that it keeps its value. The
+  newest attitude is used with no age or validity check and no ``isfinite`` guard, so a NaN
+  quaternion poisons F_acc like a NaN acceleration does.
+- Nothing else in the cycle differs (filters, clamp, thresholds, hysteresis, auto-disarm).
+  PR #28551 (keep FW landed while waiting for the takeoff status) is merged on main but its
+  source is not readable; it is not modelled (docs/profiles.md says why).
 """
 
 from __future__ import annotations
@@ -70,11 +86,57 @@ class _Cycle:
     airspeed_valid: bool
     ax: np.float32
     ay: np.float32
+    az: np.float32
     wx: np.float32
     wy: np.float32
     wz: np.float32
     launch_waiting: bool
     runway_clamp: bool
+    q: tuple[np.float32, np.float32, np.float32, np.float32]
+    q_received: bool
+
+
+#: CONSTANTS_ONE_G (src/lib/geo/geo.h), float32.
+CONSTANTS_ONE_G = F32(9.80665)
+
+
+def _quat_mul(
+    q: tuple[np.float32, ...], p: tuple[np.float32, ...]
+) -> tuple[np.float32, np.float32, np.float32, np.float32]:
+    """``matrix::Quaternion::operator*`` (Hamilton product), evaluated left to right in float32."""
+    return (
+        q[0] * p[0] - q[1] * p[1] - q[2] * p[2] - q[3] * p[3],
+        q[1] * p[0] + q[0] * p[1] - q[3] * p[2] + q[2] * p[3],
+        q[2] * p[0] + q[3] * p[1] + q[0] * p[2] - q[1] * p[3],
+        q[3] * p[0] - q[2] * p[1] + q[1] * p[2] + q[0] * p[3],
+    )
+
+
+def _quat_inversed(q: tuple[np.float32, ...]) -> tuple[np.float32, ...]:
+    """``Quaternion::inversed``: conjugate / ``q.dot(q)`` (``dot`` sums from 0, in order)."""
+    norm_sq = F32(0)
+    for qi in q:
+        norm_sq = norm_sq + qi * qi
+    return (q[0] / norm_sq, -q[1] / norm_sq, -q[2] / norm_sq, -q[3] / norm_sq)
+
+
+def earth_horizontal_accel(
+    q: tuple[np.float32, np.float32, np.float32, np.float32],
+    ax: np.float32,
+    ay: np.float32,
+    az: np.float32,
+) -> np.float32:
+    """px4-main's F_acc input (PR #28216): the horizontal norm of the body specific force
+    rotated into the earth frame, plus gravity.
+
+    ``Quatf(q).rotateVector(a)`` is ``q * [0, a] * q.inversed()`` (no normalisation of ``q``),
+    then ``+ Vector3f(0, 0, CONSTANTS_ONE_G)`` and ``Vector2f(e.xy()).norm()``.
+    """
+    v = (F32(0), ax, ay, az)
+    res = _quat_mul(_quat_mul(q, v), _quat_inversed(q))
+    e_n = res[1] + F32(0)
+    e_e = res[2] + F32(0)
+    return F32(np.sqrt(F32(0) + e_n * e_n + e_e * e_e))
 
 
 class FixedwingLandDetector:
@@ -149,8 +211,13 @@ class FixedwingLandDetector:
             self._airspeed_filtered = F32(0)  # hard reset (px4-1.18, px4-1.11)
         else:
             self._airspeed_filtered = A_AS * self._airspeed_filtered + B_AS * c.airspeed
-        acc_hor = np.sqrt(c.ax * c.ax + c.ay * c.ay)
-        self._xy_accel_filtered = A_ACC * self._xy_accel_filtered + B_ACC * acc_hor  # no guard
+        if not prof.gravity_compensated_accel:
+            acc_hor = np.sqrt(c.ax * c.ax + c.ay * c.ay)  # body x/y (Vector2f(_acceleration))
+            self._xy_accel_filtered = A_ACC * self._xy_accel_filtered + B_ACC * acc_hor
+        elif c.q_received:  # px4-main: only if _vehicle_attitude_sub.copy() succeeds
+            acc_hor = earth_horizontal_accel(c.q, c.ax, c.ay, c.az)
+            self._xy_accel_filtered = A_ACC * self._xy_accel_filtered + B_ACC * acc_hor
+        # no isfinite guard on F_acc in either form
         rot = np.sqrt(c.wx * c.wx + c.wy * c.wy + c.wz * c.wz)
         val = A_ROT * self._rotation_filtered + B_ROT * rot
         if np.isfinite(val):
@@ -189,11 +256,14 @@ def _cycles(inputs: DetectorInputs) -> list[_Cycle]:
             bool(inputs.airspeed_valid[k]),
             f32["ax_m_s2"][k],
             f32["ay_m_s2"][k],
+            f32["az_m_s2"][k],
             f32["wx_rad_s"][k],
             f32["wy_rad_s"][k],
             f32["wz_rad_s"][k],
             bool(inputs.launch_waiting[k]),
             bool(inputs.runway_clamp[k]),
+            (f32["q0"][k], f32["q1"][k], f32["q2"][k], f32["q3"][k]),
+            bool(inputs.q_received[k]),
         )
         for k in range(inputs.n)
     ]

@@ -3,6 +3,13 @@
 Traces are generated from a seed plus a few hypothesis-chosen knobs (NaN/inf rates, validity
 dropouts, arming toggles, stale local position, clamps, timing jitter), built from blocks of
 "ground" and "air" levels so that takeoffs, landings and auto-disarms actually happen.
+
+The attitude knob (read by px4-main, whose F_acc is the earth-frame horizontal specific force):
+``none`` (no q columns: F_acc never steps), ``level`` (tilts up to 15 deg), ``tilted`` (any
+roll/yaw, pitch up to +-90 deg, turning over the trace), ``late`` (q_received only from a
+random row on, NaN quaternions before), ``nan`` (a few NaN / inf / zero / non-unit quaternions
+once received). With an attitude, the body specific force is the earth-frame horizontal level
+plus gravity rotated into the body, so the earth-frame F_acc really crosses the thresholds.
 """
 
 from __future__ import annotations
@@ -37,6 +44,10 @@ class Knobs:
     clamps: bool
     block_len: float
     flight: bool  # ground, air, ground: takeoff, landing and auto-disarm happen
+    attitude: str = "none"  # none | level | tilted | late | nan (module docstring)
+
+
+ATTITUDES = ("none", "level", "tilted", "late", "nan")
 
 
 knobs_st = st.builds(
@@ -52,6 +63,7 @@ knobs_st = st.builds(
     clamps=st.booleans(),
     block_len=st.sampled_from([15.0, 60.0, 200.0]),
     flight=st.booleans(),
+    attitude=st.sampled_from(ATTITUDES),
 )
 
 
@@ -73,6 +85,66 @@ def _segments(g: np.random.Generator, n: int, count: int, mean_len: float) -> np
         k0 = int(g.integers(0, max(n, 1)))
         out[k0 : k0 + int(g.geometric(1.0 / mean_len))] = True
     return out
+
+
+def quaternion(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """Hamilton quaternions body FRD -> NED from 3-2-1 Euler angles, shape (4, n)."""
+    cr, sr = np.cos(roll / 2), np.sin(roll / 2)
+    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
+    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
+    return np.array(
+        [
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        ]
+    )
+
+
+def body_from_earth(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``R(q)^T v`` for unit quaternions ``q`` (4, n) and earth-frame vectors ``v`` (3, n)."""
+    w, x, y, z = q
+    r = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    return np.einsum("jin,jn->in", r, v)  # transpose: body = R^T earth
+
+
+def _attitude_columns(
+    g: np.random.Generator, k: Knobs, n: int, h_north: np.ndarray, h_east: np.ndarray
+) -> dict[str, Any]:
+    """q0..q3, q_received and the body specific force that goes with them (module docstring)."""
+    s = np.linspace(0.0, 1.0, n)
+    if k.attitude == "tilted":
+        roll = g.uniform(-np.pi, np.pi) + g.uniform(-3, 3) * s
+        pitch = np.clip(g.uniform(-1.5, 1.5) + g.uniform(-1, 1) * np.sin(7 * s), -1.57, 1.57)
+        yaw = g.uniform(-np.pi, np.pi) + g.uniform(-6, 6) * s
+    else:
+        tilt = np.radians(15.0)
+        roll = g.uniform(-tilt, tilt) + g.normal(0, 0.01, n)
+        pitch = g.uniform(-tilt, tilt) + g.normal(0, 0.01, n)
+        yaw = g.uniform(-np.pi, np.pi) + g.normal(0, 0.01, n)
+    q = quaternion(roll, pitch, yaw)
+    down = -9.80665 + g.normal(0, 0.3, n)
+    a_body = body_from_earth(q, np.array([h_north, h_east, down]))
+    received = np.ones(n, dtype=bool)
+    if k.attitude == "late":
+        first = int(g.integers(0, max(n, 1)))
+        received[:first] = False
+        q[:, :first] = np.nan
+    if k.attitude == "nan":
+        q *= g.choice([1.0, 1.0, 1.0, 0.5, 2.0])  # PX4 never normalises q
+        bad = g.random(n) < 0.01
+        q[:, bad] = g.choice([np.nan, np.inf, 0.0, 1e20], (4, int(bad.sum())))
+    cols: dict[str, Any] = dict(zip(("q0", "q1", "q2", "q3"), q, strict=True))
+    cols |= {"q_received": received, "ax_m_s2": a_body[0], "ay_m_s2": a_body[1]}
+    cols["az_m_s2"] = a_body[2]
+    return cols
 
 
 def make_trace(k: Knobs) -> DetectorInputs:
@@ -125,6 +197,8 @@ def make_trace(k: Knobs) -> DetectorInputs:
     if k.clamps:
         cols["launch_waiting"] = _segments(g, n, 1, 60)
         cols["runway_clamp"] = _segments(g, n, 1, 20)
+    if k.attitude != "none":
+        cols |= _attitude_columns(g, k, n, cols["ax_m_s2"], cols["ay_m_s2"])
     return DetectorInputs.from_columns(cols)
 
 
@@ -242,6 +316,7 @@ flight_knobs_st = st.builds(
     clamps=st.booleans(),
     block_len=st.just(60.0),
     flight=st.just(True),
+    attitude=st.sampled_from(ATTITUDES),
 )
 
 
@@ -268,6 +343,37 @@ def test_grid_equals_reference_through_auto_disarm(
     inputs = make_trace(knobs)
     points = data.draw(st.lists(disarm_point_st(profile), min_size=1, max_size=5))
     assert_grid_equals_reference(inputs, points)
+
+
+@pytest.mark.parametrize("attitude", ATTITUDES)
+@settings(max_examples=20)
+@given(data=st.data(), knobs=knobs_st)
+def test_px4_main_grid_equals_reference_for_every_attitude_case(
+    attitude: str, data: st.DataObject, knobs: Knobs
+) -> None:
+    """px4-main's earth-frame F_acc: every attitude case (none, level, large tilts, attitude
+    appearing late, NaN / zero / non-unit quaternions), fast == reference, no fallback."""
+    inputs = make_trace(Knobs(**{**knobs.__dict__, "attitude": attitude}))
+    points = data.draw(st.lists(point_st("px4-main"), min_size=1, max_size=6))
+    assert_grid_equals_reference(inputs, points)
+
+
+def test_px4_main_generated_attitudes_reach_the_thresholds() -> None:
+    """The generator is not vacuous for px4-main: with an attitude, F_acc crosses 8 m/s^2 in
+    the air and stays near the earth-frame level on the ground, at large tilts too; without
+    one it never moves."""
+    base = {f.name: f.default for f in Knobs.__dataclass_fields__.values()}
+    knobs = Knobs(**{**base, "seed": 3, "n": 900, "rate_hz": 100.0, "jitter": False,
+                     "nan_rate": 0.0, "invalid_rate": 0.0, "arm_toggles": 0, "stale": False,
+                     "clamps": False, "block_len": 60.0, "flight": True})  # fmt: skip
+    ps = make_params("px4-main")
+    for attitude in ("level", "tilted"):
+        out = run_reference(make_trace(Knobs(**{**knobs.__dict__, "attitude": attitude})), ps)
+        air = (np.arange(900) >= 180) & (np.arange(900) < 450)
+        assert np.nanmax(out.f_accel_m_s2[air]) > 8.0
+        assert np.nanmedian(out.f_accel_m_s2[600:]) < 3.0  # ground level 1 m/s^2 x 0.3..1.5
+    none = run_reference(make_trace(Knobs(**{**knobs.__dict__, "attitude": "none"})), ps)
+    assert not none.f_accel_m_s2.any()  # never received: F_acc never steps from 0
 
 
 @settings(max_examples=60)
