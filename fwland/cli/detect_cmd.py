@@ -10,7 +10,7 @@ from fwland.core.grid import parse_assignments
 from fwland.core.params import make_params, merge_values
 from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, get_profile
 from fwland.detector.fast import run_fast
-from fwland.detector.inputs import rate_note
+from fwland.detector.inputs import rate_note, require_attitude
 from fwland.detector.model import DetectorOutput
 from fwland.io.cyclecsv import read_inputs_csv, write_output_csv
 from fwland.io.paramsfile import read_params_file
@@ -69,13 +69,14 @@ def detect_command(
     file_values = read_params_file(params_file, profile).values if params_file else {}
     sets = parse_assignments(assignments, profile)
     params = make_params(profile, merge_values(profile, file_values, sets))
-    if any(name.startswith("FW_LAUN_") for name in params.changed()):
+    if any(name.startswith(("FW_LAUN_", "RWTO_")) for name in params.changed()):
         click.echo(
-            "fwland: note: FW_LAUN_* shape the launch_waiting input column (SPEC 4); "
-            "fwland detect uses that column as given in the CSV",
+            "fwland: note: FW_LAUN_* and RWTO_TKOFF shape the launch_waiting input column "
+            "(docs/autodisarm-and-launch.md); fwland detect uses that column as given in the CSV",
             err=True,
         )
     inputs = read_inputs_csv(input_csv)
+    require_attitude(inputs, get_profile(profile), input_csv)
     note = rate_note(inputs, get_profile(profile))
     if note:
         click.echo(f"fwland: note: {note}", err=True)

@@ -2,7 +2,10 @@
 
 Input: a header row naming the columns (any order; unknown columns are ignored), one row per
 detector cycle, comma-separated numbers, ``nan`` allowed where SPEC 9.1 says so. Optional
-columns missing from the file get their SPEC 9.1 default. Parsing is numpy's C parser, so an
+columns missing from the file get their SPEC 9.1 default. The attitude columns ``q0..q3`` come
+all four or none; on every row with ``q_received`` 1 (the default when they are given) the
+quaternion must be finite and of unit norm within :data:`UNIT_NORM_TOLERANCE`
+(docs/file-formats.md). Parsing is numpy's C parser, so an
 hour at 100 Hz (360 000 rows) takes about a second; any problem is reported as an
 :class:`~fwland.core.errors.InputFileError` naming the file, line and column.
 
@@ -27,7 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fwland.core.errors import InputFileError
-from fwland.detector.inputs import COLUMNS, DetectorInputs
+from fwland.detector.inputs import ATTITUDE_COLUMNS, COLUMNS, DetectorInputs
 from fwland.detector.model import OUTPUT_COLUMNS, DetectorOutput
 from fwland.io.atomic import atomic_open
 from fwland.io.csvformat import FIXED_6, FLOAT32_9, bool_cells, exact_cells, printf_cells
@@ -36,6 +39,11 @@ from fwland.io.csvformat import FIXED_6, FLOAT32_9, bool_cells, exact_cells, pri
 BOOL_COLUMNS = tuple(name for name, (dtype, _r, _d) in COLUMNS.items() if dtype is np.bool_)
 #: Columns where ``nan`` is not allowed.
 NO_NAN_COLUMNS = ("t_s", *BOOL_COLUMNS)
+#: Largest accepted | |q| - 1 | of a received attitude quaternion. PX4's vehicle_attitude.q is
+#: normalised to float32 precision (the bundled v1.11.3 log: within 1e-7); 1e-3 also accepts
+#: quaternions typed with 4 decimals. (PX4 itself does not normalise: the rotation divides by
+#: |q|^2, so a small error in |q| changes F_acc only by float rounding.)
+UNIT_NORM_TOLERANCE = 1e-3
 
 
 def _read_text(path: str | os.PathLike[str]) -> str:
@@ -122,12 +130,42 @@ def _check_values(columns: Mapping[str, npt.NDArray[np.float64]], source: str) -
                     f"{source} data row {row + 1}, column {name}: "
                     f"{columns[name][row]:g} is not 0 or 1"
                 )
+    _check_attitude(columns, source)
     t = columns["t_s"]
     if t.size > 1 and not np.all(np.diff(t) > 0):
         row = int(np.argmax(~(np.diff(t) > 0))) + 1
         raise InputFileError(
             f"{source} data row {row + 1}, column t_s: time must increase strictly, "
             f"{t[row]:.6f} follows {t[row - 1]:.6f}"
+        )
+
+
+def _check_attitude(columns: Mapping[str, npt.NDArray[np.float64]], source: str) -> None:
+    """All four q columns or none; finite unit quaternions on the rows that have one."""
+    given = [c for c in ATTITUDE_COLUMNS if c in columns]
+    if not given:
+        return
+    if len(given) != len(ATTITUDE_COLUMNS):
+        lacking = ", ".join(c for c in ATTITUDE_COLUMNS if c not in columns)
+        raise InputFileError(
+            f"{source}: the attitude needs all four columns q0, q1, q2, q3 "
+            f"(vehicle_attitude.q); missing {lacking}"
+        )
+    q = np.stack([columns[c] for c in ATTITUDE_COLUMNS])
+    received = columns["q_received"] == 1 if "q_received" in columns else np.ones(q.shape[1], bool)
+    with np.errstate(all="ignore"):
+        norm = np.sqrt((q * q).sum(axis=0))
+    bad = received & ~(np.abs(norm - 1.0) <= UNIT_NORM_TOLERANCE)  # NaN/inf fail too
+    if bad.any():
+        row = int(np.argmax(bad))
+        what = (
+            "is not finite"
+            if not np.all(np.isfinite(q[:, row]))
+            else f"has norm {norm[row]:.6g}, not 1 within {UNIT_NORM_TOLERANCE:g}"
+        )
+        raise InputFileError(
+            f"{source} data row {row + 1}, columns q0..q3: the attitude quaternion {what} "
+            f"(set q_received to 0 on rows without an attitude)"
         )
 
 

@@ -142,3 +142,19 @@ def test_python_dash_m_fwland_detect(tmp_path: Path) -> None:
         check=False,
     )
     assert proc.returncode == 2 and proc.stderr.startswith("fwland: error: unknown parameter")
+
+
+def test_px4_main_refuses_a_file_without_attitude_and_runs_one_with_it(tmp_path: Path) -> None:
+    src, out = flight_csv(tmp_path / "in.csv", 300), tmp_path / "out.csv"
+    code, stdout, stderr = invoke("detect", str(src), "-o", str(out), "--profile", "px4-main")
+    assert code == 2 and stdout == "" and stderr.count("\n") == 1
+    assert "has no attitude, but px4-main needs it" in stderr and "q0, q1, q2, q3" in stderr
+    assert not out.exists()
+    n = 300
+    air = np.zeros(n)
+    air[100:200] = 15.0
+    level = {"q0": 1.0, "q1": 0.0, "q2": 0.0, "q3": 0.0}
+    write_inputs_csv(src, cycles(n, airspeed_m_s=air, vx_m_s=air * 0.9, **level))
+    code, stdout, stderr = invoke("detect", str(src), "-o", str(out), "--profile", "px4-main")
+    assert code == 0, stderr
+    assert "1 takeoff(s)" in stdout and "(profile px4-main)" in stdout

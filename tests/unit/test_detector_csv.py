@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -82,3 +83,61 @@ def test_spreadsheet_exports_with_bom_and_crlf_are_read(tmp_path: Path) -> None:
     path = tmp_path / "excel.csv"
     path.write_bytes(("\ufeff" + REQUIRED + "\r\n0,1,0,0,0,3,0,0,0,0,0,0\r\n").encode())
     assert read_inputs_csv(path).airspeed_m_s.tolist() == [3.0]
+
+
+# --- attitude columns (px4-main) ------------------------------------------------------------
+
+Q_HEADER = REQUIRED + ",q0,q1,q2,q3"
+ROW = "0,1,0,0,0,3,0,0,-9.8,0,0,0"
+
+
+def test_attitude_columns_default_to_absent_and_q_received_to_their_presence() -> None:
+    old = parse_inputs_csv(REQUIRED + "\n" + ROW + "\n")
+    assert not old.has_attitude and np.isnan(old.q0[0])
+    new = parse_inputs_csv(Q_HEADER + "\n" + ROW + ",0.9914449,0,0.1305262,0\n")
+    assert new.has_attitude and new.q_received[0]
+    assert new.q2[0] == pytest.approx(math.sin(math.radians(7.5)), abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (REQUIRED + ",q0,q1\n" + ROW + ",1,0\n", "all four columns q0, q1, q2, q3.*missing q2, q3"),
+        (
+            Q_HEADER + "\n" + ROW + ",1,0,0,0.1\n",
+            "data row 1, columns q0..q3:.*norm 1.00499, not 1 within 0.001",
+        ),
+        (Q_HEADER + "\n" + ROW + ",nan,0,0,0\n", "data row 1, columns q0..q3:.*is not finite"),
+        (Q_HEADER + ",q_received\n" + ROW + ",1,0,0,0,2\n", "column q_received: 2 is not 0 or 1"),
+    ],
+)
+def test_bad_attitude_columns_are_refused_in_one_line(text: str, message: str) -> None:
+    with pytest.raises(InputFileError, match=message):
+        parse_inputs_csv(text, "x.csv")
+
+
+def test_rows_without_a_received_attitude_may_hold_nan() -> None:
+    text = Q_HEADER + ",q_received\n" + ROW + ",nan,nan,nan,nan,0\n"
+    text += ROW.replace("0,", "0.01,", 1) + ",1,0,0,0.0005,1\n"  # |q| 1.000000125: accepted
+    inputs = parse_inputs_csv(text, "x.csv")
+    assert inputs.q_received.tolist() == [False, True] and inputs.has_attitude
+
+
+def test_attitude_round_trips_bit_exact(tmp_path: Path) -> None:
+    g = np.random.default_rng(4)
+    n = 300
+    q = g.normal(size=(4, n))
+    q /= np.linalg.norm(q, axis=0)
+    received = np.arange(n) >= 20
+    q[:, ~received] = np.nan
+    cols = dict(zip(("q0", "q1", "q2", "q3"), q, strict=True))
+    inputs = cycles(n, ax_m_s2=g.normal(0, 3, n), q_received=received, **cols)
+    path = tmp_path / "in.csv"
+    write_inputs_csv(path, inputs)
+    back = read_inputs_csv(path)
+    for name, col in inputs.columns().items():
+        np.testing.assert_array_equal(getattr(back, name), col, err_msg=name)
+    ps = make_params("px4-main")
+    np.testing.assert_array_equal(
+        run_fast(back, ps).f_accel_m_s2, run_fast(inputs, ps).f_accel_m_s2
+    )
