@@ -14,7 +14,15 @@ from fwland.core.errors import FwlandError
 from fwland.core.trace import Trace
 
 #: Seeded stream names, one per independent noise source.
-STREAMS: tuple[str, ...] = ("pitot", "pitot_offset", "imu_accel", "imu_gyro", "velocity", "faults")
+STREAMS: tuple[str, ...] = (
+    "pitot",
+    "pitot_offset",
+    "imu_accel",
+    "imu_gyro",
+    "velocity",
+    "faults",
+    "attitude",
+)
 
 AIRSPEED_SENSORS: tuple[str, ...] = ("ms4525", "sdp33", "ideal")
 FAULTS: tuple[str, ...] = ("ok", "no_sensor", "blocked", "dropout", "offset")

@@ -13,6 +13,8 @@ cycle.
   FW_LAUN_DETCN_ON = 1, whatever ``params`` says: the flown scenario decides) and the profile
   has the launch clamp. ``runway_clamp`` is False.
 - ``trace.airspeed_sensor_failed`` (loiter draws) forces the ``no_sensor`` fault.
+- The attitude ``q0..q3`` is the estimator's (:mod:`fwland.sensing.attitude`: truth plus a
+  small seeded error), received from the first cycle; only px4-main reads it.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from fwland.core.profiles import get_profile
 from fwland.core.trace import Trace
 from fwland.detector.inputs import DetectorInputs
 from fwland.detector.launch import launch_waiting
+from fwland.sensing.attitude import simulate_attitude
 from fwland.sensing.config import SensorConfig
 from fwland.sensing.estimation import (
     AIRSPEED_PATHS,
@@ -169,4 +172,7 @@ def build_detector_inputs(
         "launch_waiting": _launch_waiting(trace, t, armed, profile, params),
         "runway_clamp": np.zeros(t.size, dtype=bool),
     }
+    att = simulate_attitude(trace, seed=seed)
+    cols |= {f"q{i}": att.q[i][idx] for i in range(4)}
+    cols["q_received"] = att.received[idx]
     return DetectorInputs.from_columns(cols)
