@@ -12,9 +12,15 @@ PX4 (``Commander::checkForAutoDisarm``), each cycle while armed:
 fwland's modelling of the feedback (SPEC 3): after an auto-disarm the detector sees ``armed =
 False`` until the armed *input* goes False and then True again (the pilot re-arms).
 
-Deviation from the firmware, deliberate: PX4 >= 1.13 adds COM_SPOOLUP_TIME to the pre-flight
-delay and skips the landing disarm when "landed amid a mission"; neither is modelled (both are
-irrelevant with fixed-wing defaults, COM_DISARM_PRFLT = -1).
+Checked in ``Commander::handleAutoDisarm()`` (``src/modules/commander/Commander.cpp``, the
+newest stored version, and the v1.13-era main-loop block): the pre-flight delay is
+``COM_DISARM_PRFLT * 1_s`` alone (no COM_SPOOLUP_TIME term; an earlier docstring here said
+otherwise). Deviations from the firmware, deliberate: the landing disarm is skipped while
+"landed amid a mission" (nav_state AUTO_MISSION and the mission not finished) and when an
+external mode sets ``disable_auto_disarm``, and no disarm fires during a multicopter throw
+launch; none is modelled (fwland has no mission or external-mode state; the last is
+multicopter-only). PX4 clears ``have_taken_off_since_arming`` in ``disarm()``, fwland on the
+arming edge: equivalent, since both happen before the next armed period.
 """
 
 from __future__ import annotations

@@ -1,25 +1,36 @@
-"""Fixed-wing launch detection for hand / catapult launches (SPEC 4, px4-1.18).
+"""Fixed-wing launch detection for hand / catapult launches (px4-1.18 and px4-main).
 
-PX4 ``LaunchDetector``: while WAITING_FOR_LAUNCH, every sample with acceleration above
-FW_LAUN_AC_THLD adds ``dt`` to a float32 counter, any sample at or below it resets the counter;
-when the counter exceeds FW_LAUN_AC_T the state advances to LAUNCH_DETECTED_DISABLED_MOTOR
-(FW_LAUN_MOT_DEL > 0) or FLYING. In the motor-delay state a second counter runs until it
-exceeds FW_LAUN_MOT_DEL. ``dt`` is the local-position interval clamped to [0.01, 0.05] s
-(``MIN_AUTO_TIMESTEP`` / ``MAX_AUTO_TIMESTEP`` of the position controller); the first sample,
-which has no predecessor, gets the upper clamp 0.05 s like PX4's first call.
+PX4 ``LaunchDetector`` (``src/modules/fw_mode_manager/launchdetection/LaunchDetector.cpp``
+@69f9b205): while WAITING_FOR_LAUNCH, every call with acceleration above FW_LAUN_AC_THLD adds
+``dt`` to a float32 counter, any call at or below it resets the counter; when the counter
+exceeds FW_LAUN_AC_T the state advances to LAUNCH_DETECTED_DISABLED_MOTOR (FW_LAUN_MOT_DEL > 0)
+or FLYING. In the motor-delay state a second counter runs until it exceeds FW_LAUN_MOT_DEL.
 
-Float32 detail (SPEC 4): at exactly 100 Hz with FW_LAUN_AC_T = 0.05 the counter after five
-samples of 0.01f is 0.049999997f, not above 0.05f, so six samples are needed.
+Where it runs (``FixedWingModeManager.cpp`` @69f9b205): in the fixed-wing mode manager, once per
+local-position sample it takes, and it subscribes to ``vehicle_local_position`` with
+``set_interval_ms(20)`` ("limit to 50 Hz"). :func:`mode_manager_samples` reproduces uORB's
+``SubscriptionInterval`` (take a sample when 20 ms have elapsed since the last update, then move
+the last update forward by 20 ms, but never more than 20 ms behind the sample), so on 100 Hz
+detector cycles the launch detector sees every other sample. ``dt`` is the interval between the
+samples it takes, ``(t - t_last) * 1e-6f`` clamped to [0.01, 0.05] s (``MIN_AUTO_TIMESTEP`` /
+``MAX_AUTO_TIMESTEP``): 0.02 s. The mode manager runs in every mode, so the first row's ``dt`` is
+one interval too (0.02 s; PX4's 0.05 s clamp on a "first" call happens only after boot).
 
-The detector only runs armed, in auto takeoff, with FW_LAUN_DETCN_ON = 1 (``active``); when it
-is not active it is reset to WAITING. The state reported for sample k is the state after
-processing sample k (what the land detector reads in the same cycle).
+Float32 detail: at 0.02f per call the counter is 0.06f after three calls, above 0.05f: PX4's
+default FW_LAUN_AC_T needs three samples above the threshold, 40 to 60 ms after the push starts
+depending on the phase of the 50 Hz samples. (At 100 Hz, which fwland wrongly used before, five
+calls of 0.01f sum to 0.049999997f and six were needed.)
+
+The detector only runs armed, in auto takeoff, with FW_LAUN_DETCN_ON = 1 and RWTO_TKOFF = 0
+(``active``; with runway takeoff on, ``control_auto_takeoff`` takes the runway branch and never
+calls the launch detector or publishes its status, so there is no launch clamp); when it is not
+active it is reset to WAITING. The state reported for a row is the state after the last sample
+the mode manager took at or before it (what the land detector reads in the same cycle).
 
 :func:`push_detected_s` is the same rule in closed form for one push of constant acceleration,
-for the simulated vehicle's own launch detector (which starts its motor). Sampled at 100 Hz from
-the push's start, :func:`launch_states` detects the push on the same sample at PX4's default
-FW_LAUN_AC_T and within one sample otherwise (the float32 counter; see
-``tests/unit/test_detector_launch.py``).
+for the simulated vehicle's own launch detector (which starts its motor): FW_LAUN_AC_T after the
+push starts. The sampled detector agrees within one mode-manager interval (20 ms; within 10 ms
+at the default FW_LAUN_AC_T, ``tests/unit/test_detector_launch.py``).
 """
 
 from __future__ import annotations
@@ -35,15 +46,40 @@ WAITING_FOR_LAUNCH = 0
 LAUNCH_DETECTED_DISABLED_MOTOR = 1
 FLYING = 2
 
-DT_MIN_S = 0.01  # PX4 FixedwingPositionControl MIN_AUTO_TIMESTEP
-DT_MAX_S = 0.05  # PX4 FixedwingPositionControl MAX_AUTO_TIMESTEP
+DT_MIN_S = 0.01  # PX4 FixedWingModeManager MIN_AUTO_TIMESTEP
+DT_MAX_S = 0.05  # PX4 FixedWingModeManager MAX_AUTO_TIMESTEP
+#: The mode manager's local-position subscription interval (``set_interval_ms(20)``), us.
+MODE_MANAGER_INTERVAL_US = 20_000
 
 
-def _dt32(t_s: npt.NDArray[np.float64]) -> list[np.float32]:
-    t_us = np.round(np.asarray(t_s, dtype=np.float64) * 1e6).astype(np.int64)
-    dt = np.empty(t_us.shape, dtype=np.float32)
-    dt[0] = DT_MAX_S
-    dt[1:] = (t_us[1:] - t_us[:-1]).astype(np.float32) * np.float32(1e-6)
+def mode_manager_samples(t_s: npt.ArrayLike) -> npt.NDArray[np.int64]:
+    """Indices of the rows (local-position samples) the mode manager runs on.
+
+    uORB ``SubscriptionInterval``: a sample is taken when ``now - last_update >= interval``;
+    taking it sets ``last_update = constrain(last_update + interval, now - interval, now)``.
+    The mode manager has been running long before the first row, in steady state: the first
+    row is taken and ``last_update`` starts one interval before it.
+    """
+    t_us = np.round(np.asarray(t_s, dtype=np.float64) * 1e6).astype(np.int64).tolist()
+    if not t_us:
+        return np.zeros(0, dtype=np.int64)
+    interval = MODE_MANAGER_INTERVAL_US
+    last = t_us[0] - interval
+    taken = []
+    for k, now in enumerate(t_us):
+        if now - last >= interval:
+            taken.append(k)
+            last = min(max(last + interval, now - interval), now)
+    return np.asarray(taken, dtype=np.int64)
+
+
+def _dt32(t_s: npt.NDArray[np.float64], taken: npt.NDArray[np.int64]) -> list[np.float32]:
+    """PX4's ``control_interval`` of each taken sample (the first one: one interval)."""
+    t_us = np.round(np.asarray(t_s, dtype=np.float64)[taken] * 1e6).astype(np.int64)
+    if t_us.size == 0:
+        return []
+    prev = np.concatenate(([t_us[0] - MODE_MANAGER_INTERVAL_US], t_us[:-1]))
+    dt = (t_us - prev).astype(np.float32) * np.float32(1e-6)
     return list(np.clip(dt, np.float32(DT_MIN_S), np.float32(DT_MAX_S)))
 
 
@@ -67,10 +103,12 @@ def launch_states(
     active: npt.ArrayLike,
     params: ParamSet,
 ) -> npt.NDArray[np.int8]:
-    """Launch-detection state after each sample (0 waiting, 1 motor delay, 2 flying).
+    """Launch-detection state at each row (0 waiting, 1 motor delay, 2 flying).
 
-    ``t_s``, ``accel_norm_m_s2`` (norm of the kinematic acceleration, gravity removed) and
-    ``active`` have shape ``(n,)``. Samples where ``active`` is False report WAITING (reset).
+    ``t_s`` are the local-position sample (detector cycle) times; ``accel_norm_m_s2`` (norm of
+    the kinematic acceleration, gravity removed) and ``active`` have the same shape ``(n,)``.
+    The detector steps on the rows :func:`mode_manager_samples` takes (reset where ``active``
+    is False there); every row reports the state after the last taken row at or before it.
     """
     t = np.asarray(t_s, dtype=np.float64)
     acc = np.asarray(accel_norm_m_s2, dtype=np.float64).astype(np.float32)
@@ -82,8 +120,10 @@ def launch_states(
     thld = np.float32(params["FW_LAUN_AC_THLD"])
     ac_t = np.float32(params["FW_LAUN_AC_T"])
     mot_del = np.float32(params["FW_LAUN_MOT_DEL"])
+    taken = mode_manager_samples(t)
     state, counter, motor_counter = WAITING_FOR_LAUNCH, np.float32(0), np.float32(0)
-    for k, dt in enumerate(_dt32(t)):
+    at_taken = np.zeros(taken.size, dtype=np.int8)
+    for i, (k, dt) in enumerate(zip(taken.tolist(), _dt32(t, taken), strict=True)):
         if not act[k]:
             state, counter, motor_counter = WAITING_FOR_LAUNCH, np.float32(0), np.float32(0)
         elif state == WAITING_FOR_LAUNCH:
@@ -97,8 +137,17 @@ def launch_states(
             motor_counter = np.float32(motor_counter + dt)
             if motor_counter > mot_del:
                 state = FLYING
-        out[k] = state
+        at_taken[i] = state
+    last_taken = np.searchsorted(taken, np.arange(n), side="right") - 1  # row 0 is taken
+    out[:] = at_taken[last_taken]
     return out
+
+
+def launch_detection_runs(params: ParamSet) -> bool:
+    """FW_LAUN_DETCN_ON = 1 and no runway takeoff (RWTO_TKOFF = 0) in a profile that has them."""
+    on = "FW_LAUN_DETCN_ON" in params and params["FW_LAUN_DETCN_ON"] >= 0.5
+    runway = "RWTO_TKOFF" in params and params["RWTO_TKOFF"] >= 0.5
+    return on and not runway
 
 
 def launch_waiting(
@@ -109,10 +158,11 @@ def launch_waiting(
 ) -> npt.NDArray[np.bool_]:
     """The ``launch_waiting`` detector input (SPEC 9.1): active and still WAITING_FOR_LAUNCH.
 
-    All False when FW_LAUN_DETCN_ON = 0 or the profile has no launch detection (no clamp).
+    All False when launch detection does not run (:func:`launch_detection_runs`: FW_LAUN_DETCN_ON
+    = 0, RWTO_TKOFF = 1, or a profile without launch detection): no clamp.
     """
     n = np.asarray(t_s).shape[0]
-    if "FW_LAUN_DETCN_ON" not in params or params["FW_LAUN_DETCN_ON"] < 0.5:
+    if not launch_detection_runs(params):
         return np.zeros(n, dtype=np.bool_)
     act = np.asarray(active, dtype=np.bool_)
     states = launch_states(t_s, accel_norm_m_s2, act, params)

@@ -8,10 +8,11 @@ cycle.
 - Cycles at ``t0 + k / rate_hz`` over the trace; the local position arrives every cycle
   (``lpos_age_s`` 0).
 - ``armed`` is the scenario's. ``launch_waiting`` comes from
-  :func:`fwland.detector.launch.launch_waiting` (SPEC 4: norm of the trace's kinematic NED
-  acceleration, active while armed) when ``trace.launch_detection_on`` (an auto takeoff with
-  FW_LAUN_DETCN_ON = 1, whatever ``params`` says: the flown scenario decides) and the profile
-  has the launch clamp. ``runway_clamp`` is False.
+  :func:`fwland.detector.launch.launch_waiting` (norm of the trace's kinematic NED
+  acceleration held at the cycles, taken by the mode manager at 50 Hz, active while armed)
+  when ``trace.launch_detection_on`` (an auto takeoff with FW_LAUN_DETCN_ON = 1, whatever
+  ``params`` says: the flown scenario decides; RWTO_TKOFF = 1 in ``params`` still turns it
+  off) and the profile has the launch clamp. ``runway_clamp`` is False.
 - ``trace.airspeed_sensor_failed`` (loiter draws) forces the ``no_sensor`` fault.
 - The attitude ``q0..q3`` is the estimator's (:mod:`fwland.sensing.attitude`: truth plus a
   small seeded error), received from the first cycle; only px4-main reads it.

@@ -110,8 +110,12 @@ def test_handling_before_hand_launch_arms_the_landing_disarm() -> None:
 
 
 def test_pre_flight_disarm_when_no_takeoff() -> None:
+    """Exactly COM_DISARM_PRFLT after arming: Commander::handleAutoDisarm() has no
+    COM_SPOOLUP_TIME term (fwland's docstring claimed one until issue 16)."""
     out = run(cycles(1000), COM_DISARM_PRFLT=3.0)
     assert int(np.argmax(out.disarm)) == 300
+    later = run(cycles(1000, armed=np.arange(1000) >= 150), COM_DISARM_PRFLT=3.0)
+    assert int(np.argmax(later.disarm)) == 450  # counted from the arming edge
 
 
 def test_scalar_and_array_auto_disarm_agree() -> None:
