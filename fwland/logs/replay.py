@@ -44,8 +44,9 @@ from fwland.logs.replay_compare import (
 #: Profiles whose firmware counted only a physical airspeed sensor as valid (SPEC 2.2). PX4 up to
 #: v1.13 filtered whatever airspeed_validated published; unknown (newer) profiles check.
 _NO_SOURCE_CHECK = ("px4-1.8", "px4-1.11")
-#: Parameter families the replay takes from the log (issue 7; FW_LAUN_* for the launch clamp).
-_LOG_PARAM_PREFIXES = ("LNDFW_", "COM_DISARM_", "FW_LAUN_")
+#: Parameter families the replay takes from the log (issue 7; FW_LAUN_* and RWTO_TKOFF for the
+#: launch clamp).
+_LOG_PARAM_PREFIXES = ("LNDFW_", "COM_DISARM_", "FW_LAUN_", "RWTO_TKOFF")
 
 
 @dataclass(frozen=True)
@@ -86,21 +87,20 @@ class ReplayResult:
 
 
 def choose_profile(meta: topics.LogMeta, requested: str = "auto") -> tuple[Profile, str]:
-    """The profile for a log, and a one-line reason (SPEC 10).
+    """The profile for a log, and a one-line reason (SPEC 10, docs/replay.md).
 
     ``requested`` other than ``"auto"`` is used as given. Auto: LNDFW_TRIG_TIME exists from v1.14
-    (-> px4-1.18, the closest later profile); LNDFW_VELI_MAX means the v1.8 era (-> px4-1.8);
-    otherwise px4-1.11. The firmware version decides when the parameters do not.
+    (-> px4-1.18 or px4-main by the build, :func:`release_or_main`); LNDFW_VELI_MAX means the
+    v1.8 era (-> px4-1.8); otherwise px4-1.11. The firmware version decides when the parameters
+    do not.
     """
     if requested != "auto":
         return get_profile(requested), "chosen with --profile"
     v, params = meta.px4_version, meta.params
     vtext = meta.version_text
     if "LNDFW_TRIG_TIME" in params:
-        why = f"{vtext}, has LNDFW_TRIG_TIME (v1.14 or later)"
-        if v is not None and v < (1, 18):
-            why += "; px4-1.18 is the closest profile"
-        return get_profile("px4-1.18"), why
+        name, why = release_or_main(meta)
+        return get_profile(name), f"{vtext}, has LNDFW_TRIG_TIME (v1.14 or later); {why}"
     if "LNDFW_VELI_MAX" in params:
         return get_profile("px4-1.8"), f"{vtext}, has LNDFW_VELI_MAX (v1.8 era)"
     if "LNDFW_XYACC_MAX" in params:
@@ -109,9 +109,62 @@ def choose_profile(meta: topics.LogMeta, requested: str = "auto") -> tuple[Profi
             why += "; v1.10 and older ran at 50 Hz, try --profile px4-1.8 to compare"
         return get_profile("px4-1.11"), why
     if v is not None:
-        name = "px4-1.8" if v < (1, 9) else "px4-1.11" if v < (1, 14) else "px4-1.18"
-        return get_profile(name), f"{vtext} (no LNDFW_* parameters in the log)"
+        if v < (1, 14):
+            name = "px4-1.8" if v < (1, 9) else "px4-1.11"
+            return get_profile(name), f"{vtext} (no LNDFW_* parameters in the log)"
+        name, why = release_or_main(meta)
+        return get_profile(name), f"{vtext} (no LNDFW_* parameters in the log); {why}"
     return get_profile(DEFAULT_PROFILE), "no version and no LNDFW_* parameters: the default"
+
+
+#: ver_sw_release type byte of an alpha build (src/lib/version/version.c).
+ALPHA = 64
+
+
+def release_or_main(meta: topics.LogMeta) -> tuple[str, str]:
+    """``px4-main`` or ``px4-1.18`` for a log of v1.14 or later, and why (docs/replay.md).
+
+    No parameter separates the two (PRs #28216 and #28551 add none), so the build decides:
+
+    1. ``ver_sw_branch`` ``main``/``master``: px4-main from v1.18 on (a main build after the 1.18
+       branch point; one from before PR #28216, 2026-08, behaves like px4-1.18 and the log cannot
+       tell); older main builds predate #28216: px4-1.18. ``release/X.Y``: px4-1.18.
+    2. Else ``ver_sw_release``: newer than v1.18 -> px4-main; v1.18 alpha -> px4-main (main after
+       the branch point describes as ``v1.18.0-alpha1-N-g...``; a release/1.18 alpha gives the
+       same number: ambiguous); v1.18 beta, rc or release -> px4-1.18; v1.18 dev (``-dirty`` or
+       a ``v1.18.x-N`` point-release build, from either branch) -> px4-1.18, ambiguous.
+    3. Older than v1.18: px4-1.18, the closest profile.
+    """
+    v, kind, branch = meta.px4_version, meta.release_type, meta.branch
+    new = v is not None and v >= (1, 18)
+    if branch in ("main", "master"):
+        if new or v is None:
+            return "px4-main", (
+                f"built from {branch}: px4-main (ambiguous: a {branch} build from before PX4 PR "
+                f"#28216, 2026-08, behaves like px4-1.18; try --profile px4-1.18)"
+            )
+        return "px4-1.18", f"built from {branch} before v1.18 (before PR #28216): px4-1.18"
+    if branch.startswith(("release/", "release-")):
+        return "px4-1.18", f"built from {branch}: px4-1.18" + (
+            "" if new else ", the closest profile"
+        )
+    if v is None:
+        return "px4-1.18", "no firmware version: px4-1.18"
+    if v[:2] > (1, 18):
+        return "px4-main", "newer than v1.18: px4-main, the newest profile"
+    if v[:2] < (1, 18):
+        return "px4-1.18", "px4-1.18 is the closest profile"
+    if kind is not None and ALPHA <= kind < 2 * ALPHA:
+        return "px4-main", (
+            "a v1.18 alpha is a main build after the 1.18 branch point: px4-main (ambiguous: "
+            "a release/1.18 alpha has the same version; try --profile px4-1.18)"
+        )
+    if kind is not None and kind < ALPHA:
+        return "px4-1.18", (
+            "a v1.18 development build: px4-1.18 (ambiguous: a modified -dirty main build "
+            "has the same version; try --profile px4-main)"
+        )
+    return "px4-1.18", "a v1.18 beta, rc or release: px4-1.18"
 
 
 def log_params(
@@ -192,6 +245,11 @@ def replay(
     inputs = topics.resample(
         log.topics, prof.rate_hz, physical_airspeed_only=prof.name not in _NO_SOURCE_CHECK
     )
+    if prof.gravity_compensated_accel and not inputs.has_attitude:
+        raise FwlandError(
+            f"{path}: {prof.name} needs the attitude (its F_acc is earth-frame, PX4 PR #28216) "
+            f"but the log has no vehicle_attitude.q; replay it with --profile px4-1.18"
+        )
     out = run_reference(inputs, params)
     trs = topics.transitions_from_series(out.t_s, out.landed, "fwland")
     logged = logged_landed_at(log.reference, inputs.t_s)

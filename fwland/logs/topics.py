@@ -11,6 +11,8 @@ Limits of a replay (deliberate, documented, tested):
   local-position sample. The firmware ran once per local-position publication, whose times are
   only partly logged (10 Hz of ~100 Hz), so cycle phase is known to about one cycle.
 - Sub-sampled topics are held: an input reaches the filters up to one logging interval late.
+  The attitude too (vehicle_attitude is logged at 20 Hz by default; on board the land detector
+  takes the newest of a much faster topic).
 - Staleness: the logger writes at most one sample per logging interval, so a logged gap up to
   that interval says nothing about the topic's real age. The age used for timeouts is therefore
   ``max(0, t - t_last_logged - interval)`` with ``interval`` the topic's median logged spacing:
@@ -82,7 +84,8 @@ class LogTopics:
     lpos: vx, vy, vz [m/s NED], v_xy_valid [0/1]. airspeed: tas [m/s], physical [0/1] (or None:
     no airspeed logged). accel: x, y, z [m/s^2 FRD]. gyro: x, y, z [rad/s]. armed: armed [0/1]
     (or None: assume armed throughout). launch: waiting [0/1] from launch_detection_status (or
-    None: launch_waiting 0).
+    None: launch_waiting 0). attitude: q0..q3 from vehicle_attitude.q (or None: no attitude,
+    q_received 0; px4-main then refuses the replay).
     """
 
     lpos: Topic
@@ -91,6 +94,7 @@ class LogTopics:
     airspeed: Topic | None = None
     armed: Topic | None = None
     launch: Topic | None = None
+    attitude: Topic | None = None
 
 
 @dataclass(frozen=True)
@@ -120,6 +124,8 @@ class LogMeta:
     changed_params: tuple[tuple[float, str, float], ...] = ()
     topic_rates_hz: Mapping[str, float] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+    release_type: int | None = None  # low byte of ver_sw_release: 0 dev, 64 alpha, ... 255
+    branch: str = ""  # ver_sw_branch (logged only when the build had a branch name)
 
 
 @dataclass(frozen=True)
@@ -208,6 +214,10 @@ def resample(
     cols.update(_airspeed_columns(topics.airspeed, t, physical_airspeed_only, airspeed_timeout_s))
     if topics.launch is not None:
         cols["launch_waiting"] = held(topics.launch, t, fill=0.0)["waiting"] > 0.5
+    if topics.attitude is not None:  # held like every topic: PX4's copy() takes the newest
+        att = held(topics.attitude, t)
+        cols |= {f"q{i}": att[f"q{i}"] for i in range(4)}
+        cols["q_received"] = np.isfinite(att["age_s"])  # from the first logged sample on
     if topics.armed is None:
         cols["armed"] = np.ones(t.shape, dtype=bool)
     else:

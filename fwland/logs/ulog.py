@@ -195,7 +195,21 @@ def _topics(p: Path, tables: Mapping[Any, Any], start_us: int, notes: list[str])
     airspeed = _airspeed(tables, start_us, notes)
     armed = _armed(tables, start_us, notes)
     launch = _launch(tables, start_us)
-    return LogTopics(lpos, accel, gyro, airspeed=airspeed, armed=armed, launch=launch)
+    attitude = _attitude(tables, start_us, notes)
+    return LogTopics(
+        lpos, accel, gyro, airspeed=airspeed, armed=armed, launch=launch, attitude=attitude
+    )
+
+
+def _attitude(tables: Mapping[Any, Any], start_us: int, notes: list[str]) -> Topic | None:
+    """vehicle_attitude.q[0..3] (Hamilton, body FRD -> NED), for px4-main's F_acc."""
+    data = tables.get(("vehicle_attitude", 0))
+    keys = [f"q[{i}]" for i in range(4)]
+    if data is None or not all(k in data for k in keys):
+        notes.append("vehicle_attitude not logged: no attitude (px4-main cannot replay the log)")
+        return None
+    q = {f"q{i}": np.asarray(data[k], dtype=np.float64) for i, k in enumerate(keys)}
+    return Topic("vehicle_attitude.q", _t(data, start_us), q)
 
 
 def _lpos(p: Path, tables: Mapping[Any, Any], start_us: int) -> Topic:
@@ -290,6 +304,13 @@ def _commander_transitions(ulog: Any, start_us: int) -> tuple[Transition, ...]:
     return tuple(out)
 
 
+def _release_type(info: Mapping[str, Any]) -> int | None:
+    """The low byte of ver_sw_release (src/lib/version/version.c): 0 dev, 64 alpha, 128 beta,
+    192 rc, 255 release; None when the log has no version."""
+    raw = int(info.get("ver_sw_release", 0) or 0)
+    return None if raw == 0 else raw & 0xFF
+
+
 def _version(info: Mapping[str, Any]) -> tuple[tuple[int, int, int] | None, str]:
     raw = int(info.get("ver_sw_release", 0) or 0)
     major, minor, patch, kind = (
@@ -331,4 +352,6 @@ def _meta(
         changed_params=changed,
         topic_rates_hz=rates,
         notes=tuple(notes),
+        release_type=_release_type(info) if version is not None else None,
+        branch=str(info.get("ver_sw_branch") or ""),
     )

@@ -108,3 +108,26 @@ def test_unsupported_scenario_and_bad_seed_are_errors(tmp_path: Path) -> None:
 def test_help_has_an_example() -> None:
     code, out, _ = run("fly", "--help")
     assert code == 0 and "fwland fly --airframe zagi --scenario hand_launch" in out
+
+
+@pytest.mark.jsbsim
+def test_fly_with_px4_main_writes_the_attitude_for_detect(tmp_path: Path) -> None:
+    """The simulated detector-cycle table carries the estimator's attitude (q0..q3), so
+    ``fwland detect --profile px4-main`` runs on it; px4-main reads the hand launch's tilted
+    hold as about 0 m/s^2 where px4-1.18 reads the gravity leak."""
+    out = tmp_path / "m"
+    args = ["fly", "--airframe", "zagi", "--scenario", "hand_launch", "--seed", "3", "--no-plot"]
+    code, _, err = run(*args, "--profile", "px4-main", "-o", str(out))
+    assert code == 0, err
+    inputs = out / "detector_inputs.csv"
+    header = inputs.read_text().splitlines()[0].split(",")
+    assert {"q0", "q1", "q2", "q3", "q_received"} <= set(header)
+    f_acc = {}
+    for profile in ("px4-main", "px4-1.18"):
+        dst = tmp_path / f"{profile}.csv"
+        code, _, err = run("detect", str(inputs), "--profile", profile, "-o", str(dst))
+        assert code == 0, err
+        with dst.open() as f:
+            rows = list(csv.DictReader(f))
+        f_acc[profile] = [float(r["f_accel_m_s2"]) for r in rows[50:150]]  # in the hand
+    assert max(f_acc["px4-main"]) < 1.0 and min(f_acc["px4-1.18"]) > max(f_acc["px4-main"])

@@ -34,7 +34,7 @@ def test_params_set_shows_value_and_writes_file(tmp_path: Path) -> None:
     assert code == 0 and "wrote" in out
     pf = read_params_file(dst)
     assert pf.values["LNDFW_AIRSPD_MAX"] == 8.0 and pf.vehicle_id == 1
-    assert len(pf.entries) == 12  # every px4-1.18 parameter
+    assert len(pf.entries) == 13  # every px4-1.18 parameter
 
 
 def test_params_keeps_unrelated_lines_of_input(tmp_path: Path) -> None:
@@ -84,5 +84,15 @@ def test_params_help_has_examples() -> None:
 def test_list_profiles() -> None:
     code, out, _ = invoke("params", "--list-profiles")
     lines = out.splitlines()
-    assert code == 0 and [ln.split()[0] for ln in lines] == ["px4-1.18", "px4-1.8", "px4-1.11"]
+    names = [ln.split()[0] for ln in lines]
+    assert code == 0 and names == ["px4-1.18", "px4-1.8", "px4-1.11", "px4-main"]
     assert "(default)" in lines[0] and "50 Hz" in lines[1]
+    assert "PR #28216" in lines[3] and "needs the attitude" in lines[3]
+
+
+def test_params_px4_main_has_the_px4_1_18_parameters() -> None:
+    main = invoke("params", "--profile", "px4-main")
+    old = invoke("params", "--profile", "px4-1.18")
+    assert main[0] == 0 and old[0] == 0
+    assert main[1].splitlines()[1:] == old[1].splitlines()[1:]  # same table, other header
+    assert "RWTO_TKOFF" in main[1] and "profile px4-main: PX4 main" in main[1]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 from click.testing import CliRunner
 
 from fwland.cli import cli
@@ -108,3 +109,32 @@ def test_bad_set_and_profile_are_one_line_exit_2(tmp_path: Path) -> None:
     assert_one_line_error(code, err, "LNDFW_AIRSPD_MAX")
     code, _, err = run("replay", str(LOG), "-o", str(tmp_path), "--profile", "px4-2.0")
     assert_one_line_error(code, err, "valid profiles")
+
+
+def test_replay_with_px4_main_writes_the_attitude_and_detect_reproduces_it(tmp_path: Path) -> None:
+    out = tmp_path / "m"
+    code, stdout, err = run(
+        "replay", str(LOG), "-o", str(out), "--no-plot", "--profile", "px4-main"
+    )
+    assert code == 0, err
+    assert "profile:  px4-main" in stdout and "agrees: 1/1" in stdout
+    header = (out / "detector_inputs.csv").read_text().splitlines()[0].split(",")
+    assert {"q0", "q1", "q2", "q3", "q_received"} <= set(header)
+    code, _, err = run(
+        "detect", str(out / "detector_inputs.csv"), "--profile", "px4-main",
+        "--params", str(out / "replay.params"), "-o", str(tmp_path / "d.csv"),
+    )  # fmt: skip
+    assert code == 0, err
+    detect = (tmp_path / "d.csv").read_text().splitlines()
+    replayed = (out / "replay.csv").read_text().splitlines()
+    assert len(detect) == len(replayed)
+
+    def column(rows: list[str], name: str) -> np.ndarray:
+        i = rows[0].split(",").index(name)
+        return np.array([float(r.split(",")[i]) for r in rows[1:]], dtype=np.float32)
+
+    # the reference (replay) and the fast form (detect); replay.csv has 7 significant digits
+    np.testing.assert_array_equal(column(detect, "landed"), column(replayed, "landed"))
+    f_detect, f_replay = column(detect, "f_accel_m_s2"), column(replayed, "f_accel_m_s2")
+    np.testing.assert_allclose(f_detect, f_replay, rtol=1e-6, atol=1e-7)
+    assert np.median(f_detect[:4000]) < 0.1  # earth frame: about 0 at rest (body 0.25)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -51,3 +52,11 @@ def test_quiet_prints_nothing(tmp_path: Path) -> None:
 def test_help_has_an_example() -> None:
     res = CliRunner().invoke(cli, ["sweep", "--help"])
     assert res.exit_code == 0 and "fwland sweep --airframe zagi" in res.output
+
+
+def test_sweep_runs_under_px4_main(tmp_path: Path) -> None:
+    out = tmp_path / "main"
+    res = CliRunner().invoke(cli, [*ARGS, "-o", str(out), "--profile", "px4-main", "--quiet"])
+    assert res.exit_code == 0, res.output
+    doc = json.loads((out / "zagi.json").read_text())
+    assert doc["profile"] == "px4-main"
