@@ -99,3 +99,34 @@ def test_the_release_type_and_branch_come_from_the_log_info() -> None:
     m = ulog.read_ulog(LOG).meta
     assert (m.release_type, m.branch) == (255, "")  # v1.11.3 release, no ver_sw_branch
     assert replay.choose_profile(m)[0].name == "px4-1.11"  # unchanged for old logs
+
+
+def test_holding_the_20_hz_attitude_costs_little_against_interpolating_it() -> None:
+    """Measured on the log (docs/replay.md): the earth-frame horizontal specific force at the
+    200 Hz accelerometer samples with the 20 Hz attitude held (what the replay does) vs
+    interpolated differs by p95 0.05 m/s^2 at rest (< 40 s) and 0.25 m/s^2 in the roll-out and
+    climb (48-60 s), small against LNDFW_XYACC_MAX (>= 2)."""
+    data = ulog.read_ulog(LOG)
+    acc, att = data.topics.accel, data.topics.attitude
+    assert att is not None
+    t = acc.t_s
+    keep = (t >= att.t_s[0]) & (t <= att.t_s[-1])
+    t = t[keep]
+    a = np.array([acc.values[k][keep] for k in "xyz"])
+    q_att = np.array([att.values[f"q{i}"] for i in range(4)])
+    idx = np.searchsorted(att.t_s, t, side="right") - 1
+    held = q_att[:, idx]
+    interp = np.array([np.interp(t, att.t_s, q) for q in q_att])
+    interp /= np.linalg.norm(interp, axis=0)
+
+    def horizontal(q: np.ndarray) -> np.ndarray:
+        w, x, y, z = q
+        north = (1 - 2 * (y * y + z * z)) * a[0] + 2 * (x * y - w * z) * a[1]
+        north += 2 * (x * z + w * y) * a[2]
+        east = 2 * (x * y + w * z) * a[0] + (1 - 2 * (x * x + z * z)) * a[1]
+        east += 2 * (y * z - w * x) * a[2]
+        return np.hypot(north, east)
+
+    diff = np.abs(horizontal(held) - horizontal(interp))
+    assert np.percentile(diff[t < 40.0], 95) == pytest.approx(0.051, abs=0.005)
+    assert np.percentile(diff[(t > 48.0) & (t < 60.0)], 95) == pytest.approx(0.250, abs=0.02)
