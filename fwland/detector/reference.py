@@ -35,9 +35,17 @@ in PX4-Autopilot (docs/profiles.md has the full list with the versions read):
   vehicle_attitude has been published (``q_received``); before that it keeps its value. The
   newest attitude is used with no age or validity check and no ``isfinite`` guard, so a NaN
   quaternion poisons F_acc like a NaN acceleration does.
-- Nothing else in the cycle differs (filters, clamp, thresholds, hysteresis, auto-disarm).
-  PR #28551 (keep FW landed while waiting for the takeoff status) is merged on main but its
-  source is not readable; it is not modelled (docs/profiles.md says why).
+- The parameters are px4-1.18's (``land_detector_params_fw.yaml`` @014866564299 only
+  re-describes LNDFW_XYACC_MAX as earth-frame, gravity-compensated; no new parameter).
+- Nothing else in the cycle differs (F_xy, F_z, F_as, F_rot, the 0.7 factor, the rotation
+  check, the 1 s local-position timeout, the clamp before the filters, the hysteresis): diff of
+  @014866564299 against the 1.18-era file. Launch detection (PR #26857, acceleration norm,
+  ``FixedWingModeManager.cpp`` / ``launchdetection/LaunchDetector.cpp`` @69f9b205) and the
+  runway clamp (PR #26252) are already in v1.18; the commander's auto-disarm
+  (``Commander::handleAutoDisarm``) did not change.
+- PR #28551 (keep FW landed while waiting for the takeoff status) is merged on main but its
+  source is not readable; it is not modelled (docs/profiles.md says why). PR #28471 (launch
+  detection inside the land detector) is open, not merged, not modelled.
 """
 
 from __future__ import annotations

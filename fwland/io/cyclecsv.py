@@ -144,6 +144,10 @@ def _check_attitude(columns: Mapping[str, npt.NDArray[np.float64]], source: str)
     """All four q columns or none; finite unit quaternions on the rows that have one."""
     given = [c for c in ATTITUDE_COLUMNS if c in columns]
     if not given:
+        if "q_received" in columns and np.any(columns["q_received"] == 1):
+            raise InputFileError(
+                f"{source}: q_received is 1 but the attitude columns q0, q1, q2, q3 are missing"
+            )
         return
     if len(given) != len(ATTITUDE_COLUMNS):
         lacking = ", ".join(c for c in ATTITUDE_COLUMNS if c not in columns)

@@ -109,6 +109,7 @@ def test_attitude_columns_default_to_absent_and_q_received_to_their_presence() -
         ),
         (Q_HEADER + "\n" + ROW + ",nan,0,0,0\n", "data row 1, columns q0..q3:.*is not finite"),
         (Q_HEADER + ",q_received\n" + ROW + ",1,0,0,0,2\n", "column q_received: 2 is not 0 or 1"),
+        (REQUIRED + ",q_received\n" + ROW + ",1\n", "q_received is 1 but the attitude columns"),
     ],
 )
 def test_bad_attitude_columns_are_refused_in_one_line(text: str, message: str) -> None:
