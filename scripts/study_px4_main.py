@@ -14,11 +14,15 @@ From those reports this script writes
   approaches' landing delay (p95, median) and missed-landing rate, and the false-landed rate
   over all runs;
 - ``<out>/px4_main_recommendations.csv``: the sweep's recommendation under each profile;
-- ``<out>/px4_main_study.png``: per airframe, premature takeoff in the hand and landing delay
-  p95 versus LNDFW_VELI_MAX (alias LNDFW_XYACC_MAX) at LNDFW_AIRSPD_MAX = 6 (PX4's default),
-  both profiles;
+- ``<out>/px4_main_study.png``: per airframe, premature takeoff in the hand versus
+  LNDFW_VELI_MAX (alias LNDFW_XYACC_MAX) at LNDFW_AIRSPD_MAX = 6 (PX4's default) and at the
+  LNDFW_AIRSPD_MAX px4-1.18 recommends for the airframe, and the approaches' landing delay p95
+  at the latter, both profiles on one axis;
 
-and prints one ``name: value`` line per headline number (LNDFW_VELI_MAX 2, 4, 6, 8).
+and prints one ``name: value`` line per headline number (LNDFW_VELI_MAX 2, 4, 6, 8 at both
+LNDFW_AIRSPD_MAX values). The premature-takeoff rate counts hand launches that were not failed
+launches (the sweep's ``launch_runs_n``); the landing delay p95 is inf where a landing was
+missed in more than 5 % of the approaches.
 
 Re-run it after a change to the simulated world (vibration, throws): it re-flies everything
 (``--resume`` continues an interrupted run instead; ``--report-only`` re-reads finished
@@ -53,7 +57,7 @@ STUDY_COLUMNS = (
     "profile",
     "LNDFW_AIRSPD_MAX",
     "LNDFW_VELI_MAX",
-    "hand_launch_runs_n",
+    "launch_runs_n",
     "premature_takeoff_n",
     "premature_takeoff_rate",
     "premature_takeoff_rate_lo",
@@ -136,7 +140,7 @@ def study_rows(out: Path) -> list[dict[str, str]]:
                         "profile": prof,
                         "LNDFW_AIRSPD_MAX": airspd,
                         "LNDFW_VELI_MAX": veli,
-                        "hand_launch_runs_n": hand.get("runs_n", "0"),
+                        "launch_runs_n": hand.get("launch_runs_n", "0"),
                         "premature_takeoff_n": hand.get("premature_takeoff_n", "nan"),
                         "premature_takeoff_rate": hand.get("premature_takeoff_rate", "nan"),
                         "premature_takeoff_rate_lo": hand.get("premature_takeoff_rate_lo", "nan"),
@@ -183,74 +187,97 @@ def _none_nan(x: Any) -> float:
     return math.nan if x is None else float(x)
 
 
-def at_default_airspd(rows: Sequence[Mapping[str, str]], af: str, prof: str) -> list[Any]:
-    """(VELI_MAX, row) at LNDFW_AIRSPD_MAX = 6, sorted by VELI_MAX."""
+def at_airspd(
+    rows: Sequence[Mapping[str, str]], af: str, prof: str, airspd: float
+) -> list[tuple[float, Mapping[str, str]]]:
+    """(VELI_MAX, row) at one LNDFW_AIRSPD_MAX, sorted by VELI_MAX."""
     sel = [
         r
         for r in rows
-        if r["airframe"] == af and r["profile"] == prof and _num(r["LNDFW_AIRSPD_MAX"]) == AIRSPD_AT
+        if r["airframe"] == af and r["profile"] == prof and _num(r["LNDFW_AIRSPD_MAX"]) == airspd
     ]
     return sorted(((_num(r["LNDFW_VELI_MAX"]), r) for r in sel), key=lambda x: x[0])
+
+
+def compared_airspd(recs: Sequence[Mapping[str, str]], af: str) -> tuple[float, float]:
+    """PX4's default LNDFW_AIRSPD_MAX and the one px4-1.18 recommends for ``af``."""
+    rec = next(r for r in recs if r["airframe"] == af and r["profile"] == PROFILES[0])
+    return AIRSPD_AT, float(rec["LNDFW_AIRSPD_MAX"])
 
 
 def headline(rows: Sequence[Mapping[str, str]], recs: Sequence[Mapping[str, str]]) -> list[str]:
     lines = []
     for af in sorted({r["airframe"] for r in rows}):
-        for prof in PROFILES:
-            for v, r in at_default_airspd(rows, af, prof):
-                if v not in HEADLINE_VELI:
-                    continue
-                tag = f"{af}_{prof}_veli_{v:g}"
-                if r["hand_launch_runs_n"] != "0":
-                    lines.append(
-                        f"{tag}_premature_takeoff_rate: {_num(r['premature_takeoff_rate']):.3f} "
-                        f"({r['premature_takeoff_n']}/{r['hand_launch_runs_n']})"
-                    )
-                lines.append(f"{tag}_landing_delay_p95_s: {_num(r['landing_delay_p95_s']):.2f}")
+        for airspd in sorted(set(compared_airspd(recs, af))):
+            for prof in PROFILES:
+                for v, r in at_airspd(rows, af, prof, airspd):
+                    if v not in HEADLINE_VELI:
+                        continue
+                    tag = f"{af}_{prof}_airspd_{airspd:g}_veli_{v:g}"
+                    if r["launch_runs_n"] != "0":
+                        lines.append(
+                            f"{tag}_premature_takeoff_rate: "
+                            f"{_num(r['premature_takeoff_rate']):.3f} "
+                            f"({r['premature_takeoff_n']}/{r['launch_runs_n']})"
+                        )
+                    lines.append(f"{tag}_landing_delay_p95_s: {_num(r['landing_delay_p95_s']):.2f}")
         for rec in recs:
             if rec["airframe"] == af:
                 lines.append(
                     f"{af}_{rec['profile']}_recommended: "
                     f"LNDFW_AIRSPD_MAX={rec['LNDFW_AIRSPD_MAX']} "
                     f"LNDFW_VELI_MAX={rec['LNDFW_VELI_MAX']} (qualified {rec['qualified']}, "
-                    f"landing delay p95 {_num(rec['landing_delay_p95_s']):.2f} s)"
+                    f"landing delay p95 {_num(rec['landing_delay_p95_s']):.2f} s, "
+                    f"premature takeoff {_num(rec['premature_takeoff_rate']):.3f})"
                 )
     return lines
 
 
-def plot(rows: Sequence[Mapping[str, str]], path: Path) -> None:
+def plot(rows: Sequence[Mapping[str, str]], recs: Sequence[Mapping[str, str]], path: Path) -> None:
     plt = pyplot("the px4-main study figure")
     afs = sorted({r["airframe"] for r in rows})
-    fig, axes = plt.subplots(len(afs), 2, figsize=(11, 3.2 * len(afs)), squeeze=False)
+    fig, axes = plt.subplots(len(afs), 3, figsize=(15, 3.2 * len(afs)), squeeze=False)
     styles = {"px4-1.18": ("tab:blue", "o-"), "px4-main": ("tab:red", "s--")}
+    xlabel = "LNDFW_VELI_MAX = LNDFW_XYACC_MAX (m/s^2)"
     for i, af in enumerate(afs):
-        for prof in PROFILES:
-            pts = at_default_airspd(rows, af, prof)
-            colour, style = styles[prof]
-            veli = [v for v, _ in pts]
-            if any(r["hand_launch_runs_n"] != "0" for _, r in pts):
-                rate = [_num(r["premature_takeoff_rate"]) for _, r in pts]
+        default, recommended = compared_airspd(recs, af)
+        for j, airspd in enumerate((default, recommended)):
+            ax = axes[i][j]
+            for prof in PROFILES:
+                pts = [(v, r) for v, r in at_airspd(rows, af, prof, airspd)]
+                if not any(r["launch_runs_n"] != "0" for _, r in pts):
+                    continue
+                colour, style = styles[prof]
+                veli = [v for v, _ in pts]
+                ax.plot(veli, [_num(r["premature_takeoff_rate"]) for _, r in pts], style,
+                        color=colour, label=prof)  # fmt: skip
                 lo = [_num(r["premature_takeoff_rate_lo"]) for _, r in pts]
                 hi = [_num(r["premature_takeoff_rate_hi"]) for _, r in pts]
-                axes[i][0].plot(veli, rate, style, color=colour, label=prof)
-                axes[i][0].fill_between(veli, lo, hi, color=colour, alpha=0.12)
-            delay = [_num(r["landing_delay_p95_s"]) for _, r in pts]
-            axes[i][1].plot(veli, delay, style, color=colour, label=prof)
-        axes[i][0].set(
-            title=f"{af}: premature takeoff in the hand",
-            xlabel="LNDFW_VELI_MAX = LNDFW_XYACC_MAX (m/s^2)",
-            ylabel="rate over hand launches",
-            ylim=(-0.02, 1.02),
-        )
-        axes[i][1].set(
-            title=f"{af}: landing delay p95 (approach)",
-            xlabel="LNDFW_VELI_MAX = LNDFW_XYACC_MAX (m/s^2)",
+                ax.fill_between(veli, lo, hi, color=colour, alpha=0.12)
+            ax.set(
+                title=f"{af}: premature takeoff in hand, AIRSPD_MAX {airspd:g}",
+                xlabel=xlabel,
+                ylabel="rate over hand launches",
+                ylim=(-0.02, 1.02),
+            )
+            if not ax.lines:
+                ax.text(0.5, 0.5, "no hand launches", ha="center", transform=ax.transAxes)
+        ax = axes[i][2]
+        for prof in PROFILES:
+            pts = at_airspd(rows, af, prof, recommended)
+            colour, style = styles[prof]
+            ax.plot([v for v, _ in pts], [_num(r["landing_delay_p95_s"]) for _, r in pts], style,
+                    color=colour, label=prof)  # fmt: skip
+        ax.set(
+            title=f"{af}: landing delay p95, AIRSPD_MAX {recommended:g}",
+            xlabel=xlabel,
             ylabel="s after touchdown",
         )
         for ax in axes[i]:
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=8)
-    fig.suptitle(f"px4-1.18 vs px4-main, same flights, LNDFW_AIRSPD_MAX = {AIRSPD_AT:g} m/s")
+            if ax.lines:
+                ax.legend(fontsize=8)
+    fig.suptitle("px4-1.18 vs px4-main on the same flights (AIRSPD_MAX: PX4 default, recommended)")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -279,7 +306,7 @@ def main(argv: list[str] | None = None) -> int:
     rows, recs = study_rows(out), recommendation_rows(out)
     write_csv(out / "px4_main_study.csv", STUDY_COLUMNS, rows)
     write_csv(out / "px4_main_recommendations.csv", REC_COLUMNS, recs)
-    plot(rows, out / "px4_main_study.png")
+    plot(rows, recs, out / "px4_main_study.png")
     for line in headline(rows, recs):
         print(line)
     print(f"wrote {out / 'px4_main_study.csv'}, px4_main_recommendations.csv, px4_main_study.png")
