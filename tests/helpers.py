@@ -11,6 +11,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -313,3 +314,177 @@ def csv_text(draw: st.DrawFn) -> str:
     if draw(st.booleans()):
         lines.insert(draw(st.integers(0, len(lines))), draw(st.sampled_from(["", "# c", " "])))
     return draw(st.sampled_from(["\n", "\r\n"])).join(lines)
+
+
+# --- generated detector traces (property tests of the detector and the margins) -------------
+
+
+@dataclass(frozen=True)
+class Knobs:
+    seed: int
+    n: int
+    rate_hz: float
+    jitter: bool
+    nan_rate: float
+    invalid_rate: float
+    arm_toggles: int
+    stale: bool
+    clamps: bool
+    block_len: float
+    flight: bool  # ground, air, ground: takeoff, landing and auto-disarm happen
+    attitude: str = "none"  # none | level | tilted | late | nan (module docstring)
+
+
+ATTITUDES = ("none", "level", "tilted", "late", "nan")
+
+
+knobs_st = st.builds(
+    Knobs,
+    seed=st.integers(0, 2**32 - 1),
+    n=st.one_of(st.integers(0, 100), st.integers(300, 900)),
+    rate_hz=st.sampled_from([100.0, 50.0]),
+    jitter=st.booleans(),
+    nan_rate=st.sampled_from([0.0, 0.0, 0.003, 0.02]),
+    invalid_rate=st.sampled_from([0.0, 0.05, 0.3]),
+    arm_toggles=st.integers(0, 4),
+    stale=st.booleans(),
+    clamps=st.booleans(),
+    block_len=st.sampled_from([15.0, 60.0, 200.0]),
+    flight=st.booleans(),
+    attitude=st.sampled_from(ATTITUDES),
+)
+
+
+def _blocks(g: np.random.Generator, n: int, mean_len: float = 40.0) -> np.ndarray:
+    """A 0/1 'air' flag held over random-length blocks."""
+    out = np.empty(n, dtype=bool)
+    k, air = 0, bool(g.random() < 0.5)
+    while k < n:
+        length = int(g.geometric(1.0 / mean_len))
+        out[k : k + length] = air
+        k += length
+        air = not air
+    return out
+
+
+def _segments(g: np.random.Generator, n: int, count: int, mean_len: float) -> np.ndarray:
+    out = np.zeros(n, dtype=bool)
+    for _ in range(count):
+        k0 = int(g.integers(0, max(n, 1)))
+        out[k0 : k0 + int(g.geometric(1.0 / mean_len))] = True
+    return out
+
+
+def quaternion(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """Hamilton quaternions body FRD -> NED from 3-2-1 Euler angles, shape (4, n)."""
+    cr, sr = np.cos(roll / 2), np.sin(roll / 2)
+    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
+    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
+    return np.array(
+        [
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        ]
+    )
+
+
+def body_from_earth(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``R(q)^T v`` for unit quaternions ``q`` (4, n) and earth-frame vectors ``v`` (3, n)."""
+    w, x, y, z = q
+    r = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    return np.einsum("jin,jn->in", r, v)  # transpose: body = R^T earth
+
+
+def _attitude_columns(
+    g: np.random.Generator, k: Knobs, n: int, h_north: np.ndarray, h_east: np.ndarray
+) -> dict[str, Any]:
+    """q0..q3, q_received and the body specific force that goes with them (module docstring)."""
+    s = np.linspace(0.0, 1.0, n)
+    if k.attitude == "tilted":
+        roll = g.uniform(-np.pi, np.pi) + g.uniform(-3, 3) * s
+        pitch = np.clip(g.uniform(-1.5, 1.5) + g.uniform(-1, 1) * np.sin(7 * s), -1.57, 1.57)
+        yaw = g.uniform(-np.pi, np.pi) + g.uniform(-6, 6) * s
+    else:
+        tilt = np.radians(15.0)
+        roll = g.uniform(-tilt, tilt) + g.normal(0, 0.01, n)
+        pitch = g.uniform(-tilt, tilt) + g.normal(0, 0.01, n)
+        yaw = g.uniform(-np.pi, np.pi) + g.normal(0, 0.01, n)
+    q = quaternion(roll, pitch, yaw)
+    down = -9.80665 + g.normal(0, 0.3, n)
+    a_body = body_from_earth(q, np.array([h_north, h_east, down]))
+    received = np.ones(n, dtype=bool)
+    if k.attitude == "late":
+        first = int(g.integers(0, max(n, 1)))
+        received[:first] = False
+        q[:, :first] = np.nan
+    if k.attitude == "nan":
+        q *= g.choice([1.0, 1.0, 1.0, 0.5, 2.0])  # PX4 never normalises q
+        bad = g.random(n) < 0.01
+        q[:, bad] = g.choice([np.nan, np.inf, 0.0, 1e20], (4, int(bad.sum())))
+    cols: dict[str, Any] = dict(zip(("q0", "q1", "q2", "q3"), q, strict=True))
+    cols |= {"q_received": received, "ax_m_s2": a_body[0], "ay_m_s2": a_body[1]}
+    cols["az_m_s2"] = a_body[2]
+    return cols
+
+
+def make_trace(k: Knobs) -> DetectorInputs:
+    g = np.random.default_rng(k.seed)
+    n = k.n
+    dt = np.full(n, 1.0 / k.rate_hz)
+    if k.jitter:
+        dt *= g.uniform(0.3, 1.7, n)
+    t = np.cumsum(dt) + g.uniform(0, 10)
+    air = _blocks(g, n, k.block_len)
+    if k.flight:
+        air = (np.arange(n) >= n // 5) & (np.arange(n) < n // 2)
+        air ^= g.random(n) < 0.02  # a few odd cycles
+
+    def level(ground: float, flying: float, noise: float) -> np.ndarray:
+        base = np.where(air, flying, ground) * g.uniform(0.3, 1.5, n).round(1)
+        v = base + g.normal(0, noise, n) * np.where(air, 1.0, 0.2)
+        nan = g.random(n) < k.nan_rate
+        v[nan] = g.choice([np.nan, np.inf, -np.inf, 1e39], nan.sum())
+        return v
+
+    armed = np.ones(n, dtype=bool)
+    for pos in np.sort(g.integers(0, max(n, 1), k.arm_toggles)):
+        armed[pos:] = ~armed[pos:]
+    cols: dict[str, Any] = {
+        "t_s": t,
+        "armed": armed,
+        "vx_m_s": level(0.3, 6.0, 0.5),
+        "vy_m_s": level(0.1, 2.0, 0.5),
+        "vz_m_s": level(0.05, 1.5 if k.rate_hz == 100 else 12.0, 0.3),
+        "airspeed_m_s": level(1.0, 9.0, 1.0),
+        "ax_m_s2": level(1.0, 9.0, 1.5),
+        "ay_m_s2": level(0.5, 3.0, 1.0),
+        "az_m_s2": np.full(n, -9.81),
+        "wx_rad_s": level(0.002, 0.05, 0.01),
+        "wy_rad_s": level(0.002, 0.05, 0.01),
+        "wz_rad_s": level(0.002, 0.05, 0.01),
+    }
+    if k.invalid_rate >= 0.3:  # both invalid over long stretches: the rotation check applies
+        both = _blocks(g, n, 30)
+        cols["v_xy_valid"] = ~both | (g.random(n) < 0.05)
+        cols["airspeed_valid"] = ~both | (g.random(n) < 0.05)
+    else:
+        cols["v_xy_valid"] = g.random(n) >= k.invalid_rate
+        cols["airspeed_valid"] = g.random(n) >= k.invalid_rate
+    if k.stale:
+        age = np.where(_segments(g, n, 3, 30), g.choice([0.49, 0.5, 0.99, 1.0, 1.5], n), 0.0)
+        age[g.random(n) < 0.01] = np.nan
+        cols["lpos_age_s"] = age
+    if k.clamps:
+        cols["launch_waiting"] = _segments(g, n, 1, 60)
+        cols["runway_clamp"] = _segments(g, n, 1, 20)
+    if k.attitude != "none":
+        cols |= _attitude_columns(g, k, n, cols["ax_m_s2"], cols["ay_m_s2"])
+    return DetectorInputs.from_columns(cols)

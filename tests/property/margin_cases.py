@@ -25,7 +25,7 @@ import numpy as np
 from fwland.core.params import ParamSet, make_params
 from fwland.detector.inputs import DetectorInputs
 from fwland.metrics.truth import Truth
-from tests.property.test_detector_properties import Knobs, make_trace
+from tests.helpers import Knobs, make_trace
 
 KINDS = ("approach", "hand", "ground")
 
@@ -167,7 +167,7 @@ def random_point(g: np.random.Generator, profile: str = "px4-1.18") -> ParamSet:
 
 
 def messy_case(seed: int) -> Case:
-    """A generated detector trace (tests/property/test_detector_properties.py) with a random
+    """A generated detector trace (tests/helpers.py) with a random
     truth: airborne then on the ground, held then airborne, or ground-air-ground."""
     g = np.random.default_rng(seed)
     knobs = Knobs(
