@@ -43,6 +43,8 @@ import numpy.typing as npt
 from fwland.core.params import ParamSet
 from fwland.core.profiles_mc import get_mc_profile
 from fwland.detector.mc_fast_parts import (
+    COMMANDER_FIELDS,
+    PENDING,
     CommanderCarry,
     Features,
     Prepared,
@@ -61,11 +63,13 @@ from fwland.detector.mc_fast_parts import (
 )
 from fwland.detector.mc_inputs import MulticopterInputs
 from fwland.detector.mc_model import (
+    BOOT,
     LAND_PHASE_TIME_US,
     MC_FLAG_COLUMNS,
     MC_FLOAT_COLUMNS,
     McGridOutput,
     McOutput,
+    McStart,
     McThresholds,
 )
 from fwland.detector.mc_reference import run_mc_reference
@@ -114,24 +118,24 @@ class _Carry:
     commander: CommanderCarry
 
     @classmethod
-    def boot(cls, p: int) -> _Carry:
+    def start(cls, p: int, start: McStart) -> _Carry:
+        """The carry before the first row: PX4's boot, or the state ``start`` describes (the
+        stages' last-False rows stay -1: :func:`rise` starts them from ``start``'s states)."""
+
         def none() -> IntArray:
             return np.full(p, -1, np.int64)
-
-        from fwland.detector.mc_fast_parts import PENDING
 
         def timer() -> tuple[IntArray, IntArray]:
             return (none(), np.full(p, PENDING, np.int64))
 
-        ones = np.ones(p, np.bool_)
         return cls(
-            ones,
-            ones.copy(),
-            ones.copy(),
+            np.full(p, start.ground_contact, np.bool_),
+            np.full(p, start.maybe_landed, np.bool_),
+            np.full(p, start.landed, np.bool_),
             [none(), none(), none()],
             timer(),
             timer(),
-            CommanderCarry.boot(p),
+            CommanderCarry.start(p, start),
         )
 
     def take(self, cols: IntArray) -> _Carry:
@@ -152,7 +156,7 @@ class _Carry:
             mine[cols] = theirs
         for mine2, theirs2 in ((self.lt, other.lt), (self.timer, other.timer)):
             mine2[0][cols], mine2[1][cols] = theirs2
-        for name in ("arm_start", "last_takeoff", "lf_landed", "landed", "armed", "last_disarm"):
+        for name in COMMANDER_FIELDS:
             getattr(self.commander, name)[cols] = getattr(other.commander, name)
 
 
@@ -187,6 +191,7 @@ class _Context:
     stage_3: IntArray  # ... factor 3
     quiet: BoolArray  # rows where every stage condition is False for every point (if armed)
     next_loud: IntArray  # first row >= k that is not quiet (n: none)
+    init: tuple[bool, bool, bool]  # stage states before the first row (McStart)
 
 
 def _solve_pass(
@@ -205,6 +210,7 @@ def _solve_pass(
     t = prep.t_us
     tk = t[k0:k1, None]
     armed = assumed.armed
+    rotary = prep.rotary[k0:k1, None]  # the MC logic runs (else a VTOL flying as a fixed wing)
     gc_prev = _previous(assumed.gc, carry.gc)
     ml_prev = _previous(assumed.ml, carry.ml)
     ld_prev = _previous(assumed.ld, carry.ld)
@@ -214,11 +220,11 @@ def _solve_pass(
     elif pf.widening == "maybe_landed":
         widened = ml_prev
     elif pf.seed_rules:  # _landed_time set from last row's maybe landed, while armed
-        lt, *lt_next = run_start(armed, ml_prev, t, k0, carry.lt)
+        lt, *lt_next = run_start(armed & rotary, ml_prev, t, k0, carry.lt)
         lt_carry = (lt_next[0], lt_next[1])
         widened = tk - np.maximum(lt, 0) < LAND_PHASE_TIME_US
     else:  # _landed_time set from this row's maybe landed, every row; read in the next row
-        lt, *lt_next = run_start(np.ones_like(armed), assumed.ml, t, k0, carry.lt)
+        lt, *lt_next = run_start(np.broadcast_to(rotary, armed.shape), assumed.ml, t, k0, carry.lt)
         lt_carry = (lt_next[0], lt_next[1])
         before = np.where(carry.lt[1] <= k0 - 1, t[np.minimum(carry.lt[1], t.size - 1)], 0)
         lt_prev = np.concatenate((before[None], lt[:-1]), axis=0)
@@ -236,7 +242,7 @@ def _solve_pass(
     lf_out: list[IntArray] = [carry.lf[0], carry.lf[1], carry.lf[2]]
 
     def stage(cond: BoolArray, i: int) -> BoolArray:
-        state, lf = rise(cond, timing, d1[:, i], True, d3[:, i], k0, carry.lf[i])
+        state, lf = rise(cond, timing, d1[:, i], ctx.init[i], d3[:, i], k0, carry.lf[i])
         lf_out[i] = lf[-1]
         return state
 
@@ -244,7 +250,7 @@ def _solve_pass(
     if feats.min8 is not None:
         held_8s = of(feats.min8)
     else:
-        start, *timer_next = run_start(armed, minimal, t, k0, carry.timer)
+        start, *timer_next = run_start(armed & rotary, minimal, t, k0, carry.timer)
         timer_carry = (timer_next[0], timer_next[1])
         held_8s = min_thrust_held(start, t[k0:k1])
     cs = prep.close_or_skip[k0:k1, None]
@@ -253,13 +259,13 @@ def _solve_pass(
         gc_cond = ~armed | (cs & low & gate_open & ~horiz & ~vert)
         gc = stage(gc_cond, 0)
         vest = (prep.lpos & prep.v_z_valid)[k0:k1, None]
-        ml_cond = ~armed | (minimal & ~freefall & ~rot & np.where(vest, gc, held_8s))
+        ml_cond = ~armed | (rotary & minimal & ~freefall & ~rot & np.where(vest, gc, held_8s))
         ml = stage(ml_cond, 1)
-        ld = stage(~armed | ml, 2)
+        ld = stage(~armed | (rotary & ml), 2)
     else:  # order: landed, maybe landed, ground contact (each sees the previous row)
-        ld = stage(~armed | ml_prev, 2)
+        ld = stage(~armed | (rotary & ml_prev), 2)
         lock = prep.lock[k0:k1, None]
-        ml_cond = ~armed | np.where(~lock & ~rot, held_8s, gc_prev & minimal & ~rot)
+        ml_cond = ~armed | (rotary & np.where(~lock & ~rot, held_8s, gc_prev & minimal & ~rot))
         ml = stage(ml_cond, 1)
         hit_ground = desc & ~vert
         move_ok = (~horiz | ~prep.pos_lock[k0:k1, None]) & (~vert | ~lock)
@@ -305,6 +311,7 @@ def _quiet_rows(prep: Prepared, feats: Features) -> BoolArray:
     gc_false |= feats.horiz.values.all(axis=1) | vert
     rot = feats.rot_narrow.values.all(axis=1) & feats.rot_wide.values.all(axis=1)
     ml_false = ~feats.minimal.values.any(axis=1) | feats.freefall.values.all(axis=1) | rot
+    ml_false |= ~prep.rotary  # a VTOL flying as a fixed wing: maybe landed = not armed
     ml_false |= prep.lpos & prep.v_z_valid & gc_false
     return np.asarray(prep.armed_in & gc_false & ml_false)
 
@@ -326,8 +333,9 @@ def _quiet_pass(ctx: _Context, cols: IntArray, k0: int, k1: int, carry: _Carry) 
     if ctx.prep.profile.widening == "land_phase":
         lt = (last.copy(), np.full(c, np.iinfo(np.int64).max, np.int64))  # maybe landed False
     if ctx.feats.min8 is None:
+        active = np.broadcast_to(ctx.prep.rotary[k0:k1, None], false.shape)
         _, *timer_next = run_start(
-            ~false, ctx.feats.minimal.of(cols, k0, k1), ctx.prep.t_us, k0, carry.timer
+            active, ctx.feats.minimal.of(cols, k0, k1), ctx.prep.t_us, k0, carry.timer
         )
         timer = (timer_next[0], timer_next[1])
     commander = CommanderCarry(
@@ -337,6 +345,7 @@ def _quiet_pass(ctx: _Context, cols: IntArray, k0: int, k1: int, carry: _Carry) 
         np.zeros(c, np.bool_),
         np.ones(c, np.bool_),
         cc.last_disarm.copy(),
+        cc.pre_arm_us.copy(),
     )
     new_carry = _Carry(
         false[0],
@@ -409,7 +418,9 @@ def _columns(idx: IntArray) -> slice | IntArray:
     return idx
 
 
-def _solve(inputs: MulticopterInputs, pts: tuple[ParamSet, ...], keep_flags: bool) -> _Solution:
+def _solve(
+    inputs: MulticopterInputs, pts: tuple[ParamSet, ...], keep_flags: bool, start: McStart
+) -> _Solution:
     """Every point's stages ``(n, P)``, window by window, by fixed-point passes."""
     profile = get_mc_profile(pts[0].profile)
     prep = prepare(inputs, profile)
@@ -428,6 +439,7 @@ def _solve(inputs: MulticopterInputs, pts: tuple[ParamSet, ...], keep_flags: boo
         d3,
         quiet_rows,
         next_index(~quiet_rows)[:-1],
+        (start.ground_contact, start.maybe_landed, start.landed),
     )
     n, p = inputs.n, len(pts)
     out = {k: np.zeros((n, p), dtype=np.bool_) for k in _OUT}
@@ -436,7 +448,7 @@ def _solve(inputs: MulticopterInputs, pts: tuple[ParamSet, ...], keep_flags: boo
     failed = np.zeros(p, dtype=np.bool_)
     for c0 in range(0, p, CHUNK_POINTS):
         cols = np.arange(c0, min(p, c0 + CHUNK_POINTS), dtype=np.int64)
-        carry = _Carry.boot(cols.size)
+        carry = _Carry.start(cols.size, start)
         k1 = 0
         while k1 < n:
             k0 = k1
@@ -486,7 +498,7 @@ def _solve(inputs: MulticopterInputs, pts: tuple[ParamSet, ...], keep_flags: boo
                 failed[cols[todo]] = True
     unsolved = np.flatnonzero(failed).tolist()
     for j in unsolved:
-        ref = run_mc_reference(inputs, pts[j])
+        ref = run_mc_reference(inputs, pts[j], start)
         fields = ("ground_contact", "maybe_landed", "landed", "freefall", "armed", "disarm")
         for name, field in zip(_OUT, fields, strict=True):
             out[name][:, j] = getattr(ref, field)
@@ -520,15 +532,20 @@ def _check_points(points: Sequence[ParamSet]) -> tuple[ParamSet, ...]:
     return pts
 
 
-def run_mc_grid(inputs: MulticopterInputs, points: Sequence[ParamSet]) -> McGridOutput:
+def run_mc_grid(
+    inputs: MulticopterInputs, points: Sequence[ParamSet], start: McStart = BOOT
+) -> McGridOutput:
     """Evaluate every parameter point on one trace; equal, exactly, to
-    :func:`~fwland.detector.mc_reference.run_mc_reference` point by point.
+    :func:`~fwland.detector.mc_reference.run_mc_reference` point by point (from the same
+    ``start``: PX4's boot unless given).
 
     ``points`` must share one multicopter profile. Returns
     :class:`~fwland.detector.mc_model.McGridOutput` with ``(n, P)`` bool arrays.
     """
     pts = _check_points(points)
-    sol = _solve(inputs, pts, keep_flags=False)
+    if inputs.n:
+        start.check(float(inputs.t_s[0]))
+    sol = _solve(inputs, pts, keep_flags=False, start=start)
     return McGridOutput(
         points=pts,
         t_s=inputs.t_s,
@@ -543,9 +560,11 @@ def run_mc_grid(inputs: MulticopterInputs, points: Sequence[ParamSet]) -> McGrid
     )
 
 
-def run_mc_fast(inputs: MulticopterInputs, params: ParamSet) -> McOutput:
+def run_mc_fast(inputs: MulticopterInputs, params: ParamSet, start: McStart = BOOT) -> McOutput:
     """One point through the fast form, with every output column (``fwland detect``)."""
-    sol = _solve(inputs, _check_points([params]), keep_flags=True)
+    if inputs.n:
+        start.check(float(inputs.t_s[0]))
+    sol = _solve(inputs, _check_points([params]), keep_flags=True, start=start)
     flags: dict[str, Any] = {k: sol.flags[k][:, 0].astype(np.bool_) for k in MC_FLAG_COLUMNS}
     flags |= {k: sol.flags[k][:, 0].astype(np.float64) for k in MC_FLOAT_COLUMNS}
     return McOutput(

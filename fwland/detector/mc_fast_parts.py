@@ -35,6 +35,7 @@ from fwland.detector.mc_model import (
     MIN_THRUST_HOLD_US,
     SEED_SETPOINT_FRESH_US,
     WIDEN,
+    McStart,
     McThresholds,
     thresholds,
 )
@@ -75,6 +76,7 @@ class Prepared:
     hte_t_us: IntArray  # timestamp of the held hover-thrust-estimate message
     close_or_skip: BoolArray
     factor3: BoolArray  # stage times x3 (range sensor seen and now invalid)
+    rotary: BoolArray  # not a VTOL in fixed-wing mode (the MC stage logic runs)
 
 
 def _us(values: npt.NDArray[np.float64]) -> IntArray:
@@ -136,6 +138,7 @@ def prepare(inputs: MulticopterInputs, profile: MulticopterProfile) -> Prepared:
         hte_t_us=t_us - _us(inputs.hte_age_s),
         close_or_skip=close_or_skip,
         factor3=factor3,
+        rotary=np.asarray(inputs.rotary_wing),
     )
 
 
@@ -295,25 +298,55 @@ def run_start(
 class CommanderCarry:
     """What the commander remembers from the rows before a window (one value per point)."""
 
-    arm_start: IntArray  # last arming row (-1: never)
+    arm_start: IntArray  # last arming row (-1: never; see start() for an arming before row 0)
     last_takeoff: IntArray  # last takeoff row (-1: never)
     lf_landed: IntArray  # last row with landed False (-1: never)
     landed: BoolArray  # landed in the last row (True at boot)
     armed: BoolArray  # effective armed in the last row (False at boot)
     last_disarm: IntArray  # last auto-disarm row (-1: never)
+    pre_arm_us: IntArray  # time of an arming before the first row (-1: none), see start()
 
     @classmethod
     def boot(cls, p: int) -> CommanderCarry:
         none = np.full(p, -1, np.int64)
         return cls(
-            none, none.copy(), none.copy(), np.ones(p, np.bool_), np.zeros(p, np.bool_), none.copy()
+            none,
+            none.copy(),
+            none.copy(),
+            np.ones(p, np.bool_),
+            np.zeros(p, np.bool_),
+            none.copy(),
+            none.copy(),
         )
 
+    @classmethod
+    def start(cls, p: int, start: McStart) -> CommanderCarry:
+        """The commander before the first row as ``start`` describes it (see
+        :class:`fwland.detector.mc_model.McStart`). An arming before the first row counts as an
+        arming at row 0 at the time ``pre_arm_us`` (a takeoff from row 0 on is after it), or,
+        with a takeoff since, as row -1 (``last_takeoff`` -1 >= ``arm_start`` -1)."""
+        c = cls.boot(p)
+        c.landed[:] = start.landed
+        armed_us = start.armed_since_us
+        if armed_us is not None:
+            c.armed[:] = True
+            c.pre_arm_us[:] = armed_us
+            c.arm_start[:] = -1 if start.taken_off else 0
+        return c
+
     def take(self, cols: IntArray) -> CommanderCarry:
-        return CommanderCarry(*(getattr(self, f)[cols] for f in _COMMANDER_FIELDS))
+        return CommanderCarry(*(getattr(self, f)[cols] for f in COMMANDER_FIELDS))
 
 
-_COMMANDER_FIELDS = ("arm_start", "last_takeoff", "lf_landed", "landed", "armed", "last_disarm")
+COMMANDER_FIELDS = (
+    "arm_start",
+    "last_takeoff",
+    "lf_landed",
+    "landed",
+    "armed",
+    "last_disarm",
+    "pre_arm_us",
+)
 
 
 def auto_disarm(
@@ -366,7 +399,9 @@ def auto_disarm(
     if pre.size:
         whole = pre.size == p
         a = arm_start if whole else arm_start[:, pre]
-        due = tk >= t_us[np.maximum(a, 0)] + (prflt_us if whole else prflt_us[pre])[None, :]
+        pre_arm = (c.pre_arm_us if whole else c.pre_arm_us[pre])[None, :]
+        t_arm = np.where((a == 0) & (pre_arm >= 0), pre_arm, t_us[np.maximum(a, 0)])
+        due = tk >= t_arm + (prflt_us if whole else prflt_us[pre])[None, :]
         hit = ~(taken_off if whole else taken_off[:, pre]) & (a >= 0) & due
         if whole:
             fire |= hit
@@ -387,6 +422,7 @@ def auto_disarm(
         landed[-1],
         armed[-1],
         last_disarm[-1].copy(),
+        c.pre_arm_us.copy(),
     )
     return disarm, out
 
@@ -536,7 +572,7 @@ def features(
         )
     min8 = None
     if pf.min_thrust_8s_hysteresis:
-        min8 = Column(rise(minimal.values, timing, MIN_THRUST_HOLD_US, False)[0], minimal.idx)
+        min8 = Column(_min8(prep, minimal.values, timing), minimal.idx)
     feats = Features(
         vert_narrow=vert_n,
         vert_wide=vert_w,
@@ -640,9 +676,23 @@ def _hte_valid(prep: Prepared, t: McThresholds) -> BoolArray:
 
 
 def _freefall_cond(prep: Prepared, t: McThresholds) -> BoolArray:
+    """Free fall (never while a VTOL flies as a fixed wing)."""
     if prep.profile.freefall_params and not (F32(0.1) <= t.ffall_acc_m_s2 <= F32(10.0)):
         return np.zeros(prep.t_us.shape, np.bool_)
-    return np.asarray(prep.acc < t.ffall_acc_m_s2)
+    return np.asarray((prep.acc < t.ffall_acc_m_s2) & prep.rotary)
+
+
+def _min8(prep: Prepared, minimal: BoolArray, timing: Timing) -> BoolArray:
+    """The v1.14+ 8 s minimal-thrust Hysteresis ``(n, G)``: updated only on the rows where the
+    multicopter logic runs (not while a VTOL flies as a fixed wing, where it is not read)."""
+    rows = np.flatnonzero(prep.rotary)
+    out = np.zeros(minimal.shape, dtype=np.bool_)
+    if rows.size == prep.t_us.size:
+        return rise(minimal, timing, MIN_THRUST_HOLD_US, False)[0]
+    if rows.size:
+        sub = Timing(prep.t_us[rows], np.zeros(rows.size, np.bool_))
+        out[rows] = rise(minimal[rows], sub, MIN_THRUST_HOLD_US, False)[0]
+    return out
 
 
 def min_thrust_held(t_start: IntArray, t_us: IntArray) -> BoolArray:

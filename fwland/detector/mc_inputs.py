@@ -56,6 +56,7 @@ MC_COLUMNS: dict[str, tuple[Any, bool, float]] = {
     "range_sensor": (_B, False, 0.0),
     "dist_bottom_valid": (_B, False, 0.0),
     "dist_bottom_m": (_F, False, NAN),
+    "rotary_wing": (_B, False, 1.0),
 }
 
 #: One line per column: unit and meaning (CLI help, docs/multicopter.md).
@@ -89,6 +90,8 @@ MC_COLUMN_DOCS: dict[str, str] = {
     "range_sensor": "0/1, dist_bottom_sensor_bitfield has the range-sensor bit [0]",
     "dist_bottom_valid": "0/1, distance to ground valid [0]",
     "dist_bottom_m": "m, distance to ground (nan allowed) [nan]",
+    "rotary_wing": "0/1, 0 while a VTOL flies as a fixed wing (vehicle_status.vehicle_type): "
+    "maybe landed and landed are then 'not armed', free fall is off [1]",
 }
 
 #: Columns whose values are ages (>= 0).
@@ -126,6 +129,7 @@ class MulticopterInputs:
     range_sensor: BoolArray
     dist_bottom_valid: BoolArray
     dist_bottom_m: FloatArray
+    rotary_wing: BoolArray
 
     def __post_init__(self) -> None:
         freeze_fields(self, "t_s", dtypes={k: v[0] for k, v in MC_COLUMNS.items()})

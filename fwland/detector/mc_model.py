@@ -126,6 +126,56 @@ def thresholds(params: ParamSet) -> McThresholds:
     )
 
 
+@dataclass(frozen=True)
+class McStart:
+    """The detector's and the commander's state before the first row (default: PX4's boot).
+
+    PX4 boots with the three stages True (landed) and disarmed. A log that starts mid-flight,
+    or armed, was recorded by a detector that had been running long before; a replay sets its
+    start from the log (docs/replay.md) so the first rows do not replay a boot that never
+    happened.
+
+    Attributes:
+        ground_contact, maybe_landed, landed: the stage (Hysteresis) states before the first
+            row, with no change pending.
+        armed_since_s: ``None``: disarmed before the first row (an armed first row is an
+            arming). Else armed since this time (s, the clock of ``t_s``, at or before the
+            first row): no arming edge at the first row, and COM_DISARM_PRFLT counts from here.
+        taken_off: the commander's "taken off since arming" (needs ``armed_since_s``): the
+            landing disarm (COM_DISARM_LAND) is armed instead of the preflight one. A landed
+            start after a takeoff counts its landed time from the first row.
+    """
+
+    ground_contact: bool = True
+    maybe_landed: bool = True
+    landed: bool = True
+    armed_since_s: float | None = None
+    taken_off: bool = False
+
+    def __post_init__(self) -> None:
+        since = self.armed_since_s
+        if since is not None and not (math.isfinite(since) and since >= 0):
+            raise ValueError(f"McStart.armed_since_s must be a time since boot >= 0, got {since!r}")
+        if self.taken_off and self.armed_since_s is None:
+            raise ValueError("McStart.taken_off needs armed_since_s (a takeoff since arming)")
+
+    @property
+    def armed_since_us(self) -> int | None:
+        """``armed_since_s`` in integer microseconds (None: not armed before the first row)."""
+        return None if self.armed_since_s is None else round(self.armed_since_s * 1e6)
+
+    def check(self, t0_s: float) -> None:
+        """ValueError unless the start can precede a first row at ``t0_s``."""
+        if self.armed_since_s is not None and self.armed_since_s > t0_s + 1e-9:
+            raise ValueError(
+                f"McStart.armed_since_s {self.armed_since_s!r} is after the first row {t0_s!r}"
+            )
+
+
+#: PX4's boot state.
+BOOT = McStart()
+
+
 #: Output columns of ``fwland detect --vehicle multicopter``, in order.
 MC_OUTPUT_COLUMNS = (
     "t_s",

@@ -45,9 +45,10 @@ import numpy as np
 from fwland.core.params import ParamSet
 from fwland.core.profiles_mc import MulticopterProfile, get_mc_profile
 from fwland.detector.commander import AutoDisarm
-from fwland.detector.hysteresis import Hysteresis
+from fwland.detector.hysteresis import Hysteresis, seconds_to_us
 from fwland.detector.mc_inputs import MulticopterInputs
 from fwland.detector.mc_model import (
+    BOOT,
     DIST_FROM_GROUND_THRESHOLD_M,
     F32,
     FRESH_US,
@@ -59,6 +60,7 @@ from fwland.detector.mc_model import (
     SEED_SETPOINT_FRESH_US,
     WIDEN,
     McOutput,
+    McStart,
     McThresholds,
     thresholds,
 )
@@ -97,6 +99,7 @@ class McCycle:
     range_sensor: bool
     dist_bottom_valid: bool
     dist_bottom: np.float32
+    rotary_wing: bool = True
 
 
 @dataclass
@@ -120,13 +123,14 @@ class McFlags:
 class MulticopterLandDetector:
     """PX4 ``MulticopterLandDetector`` + ``LandDetector`` base, one :meth:`update` per cycle."""
 
-    def __init__(self, params: ParamSet) -> None:
+    def __init__(self, params: ParamSet, start: McStart = BOOT) -> None:
         self._p: MulticopterProfile = get_mc_profile(params.profile)
         self._t: McThresholds = thresholds(params)
         self.freefall = Hysteresis(False)
-        self.ground_contact = Hysteresis(True)
-        self.maybe_landed = Hysteresis(True)
-        self.landed = Hysteresis(True)
+        # booted True (landed); a replay may start them from the log (McStart)
+        self.ground_contact = Hysteresis(start.ground_contact)
+        self.maybe_landed = Hysteresis(start.maybe_landed)
+        self.landed = Hysteresis(start.landed)
         self.freefall.set_hysteresis_time_from(False, self._t.ffall_us)
         self._min_thrust_8s = Hysteresis(False)
         self._min_thrust_8s.set_hysteresis_time_from(False, MIN_THRUST_HOLD_US)
@@ -234,6 +238,8 @@ class MulticopterLandDetector:
     # --- the stages ---------------------------------------------------------------------------
 
     def _get_freefall_state(self, c: McCycle) -> bool:
+        if not c.rotary_wing:  # VtolLandDetector: no free fall in fixed-wing mode
+            return False
         acc_norm = np.sqrt(c.ax * c.ax + c.ay * c.ay + c.az * c.az)
         if self._p.freefall_params:
             thr = self._t.ffall_acc_m_s2
@@ -316,6 +322,9 @@ class MulticopterLandDetector:
         if self._p.seed_rules:
             return self._maybe_landed_seed(c)
         f = self.flags
+        if not c.rotary_wing:  # VtolLandDetector in fixed-wing mode: MC logic not run
+            f.rotational_movement = self._rotating(c)
+            return not c.armed
         if self._p.min_thrust_8s_hysteresis:  # v1.14+: updated every cycle
             self._min_thrust_8s.set_state_and_update(f.minimal_thrust, self._now)
         f.rotational_movement = self._rotating(c)
@@ -332,6 +341,8 @@ class MulticopterLandDetector:
         return held_8s  # only thrust and rates known
 
     def _get_landed_state(self, c: McCycle) -> bool:
+        if not c.rotary_wing:  # VtolLandDetector in fixed-wing mode
+            return not c.armed
         if self._p.widening == "land_phase" and (c.armed or not self._p.seed_rules):
             # _landed_time: when maybe landed was first seen (<= v1.12; the seed rules only
             # while armed). The seed order sees last cycle's maybe landed here.
@@ -383,6 +394,8 @@ class MulticopterLandDetector:
         f.rotational_movement = self._rotating(c)
         if not c.armed:
             return True
+        if not c.rotary_wing:  # VtolLandDetector in fixed-wing mode
+            return False
         held_8s = self._min_thrust_timer(f.minimal_thrust)
         if not self._altitude_lock(c) and not f.rotational_movement:
             return held_8s
@@ -431,16 +444,38 @@ def mc_cycles(inputs: MulticopterInputs) -> list[McCycle]:
                 range_sensor=bool(inputs.range_sensor[k]),
                 dist_bottom_valid=bool(inputs.dist_bottom_valid[k]),
                 dist_bottom=f32["dist_bottom_m"][k],
+                rotary_wing=bool(inputs.rotary_wing[k]),
             )
         )
     return out
 
 
-def run_mc_reference(inputs: MulticopterInputs, params: ParamSet) -> McOutput:
-    """Run the multicopter detector and auto-disarm cycle by cycle (the readable reference)."""
-    n = inputs.n
-    detector = MulticopterLandDetector(params)
+def start_commander(params: ParamSet, start: McStart) -> AutoDisarm:
+    """The commander's auto-disarm in the state ``start`` describes (booted: disarmed)."""
     commander = AutoDisarm(params["COM_DISARM_LAND"], params["COM_DISARM_PRFLT"])
+    commander.was_landed = start.landed  # the published landed state before the first row
+    armed_us = start.armed_since_us
+    if armed_us is None:
+        return commander
+    commander.was_armed = True
+    commander.have_taken_off_since_arming = start.taken_off
+    prflt = commander.disarm_prflt_s
+    if not start.taken_off and np.float32(prflt) > 0:  # fed True since arming
+        commander.hysteresis.set_hysteresis_time_from(False, seconds_to_us(prflt))
+        commander.hysteresis.set_state_and_update(True, armed_us)
+    return commander
+
+
+def run_mc_reference(
+    inputs: MulticopterInputs, params: ParamSet, start: McStart = BOOT
+) -> McOutput:
+    """Run the multicopter detector and auto-disarm cycle by cycle (the readable reference),
+    from PX4's boot or from ``start``."""
+    n = inputs.n
+    if n:
+        start.check(float(inputs.t_s[0]))
+    detector = MulticopterLandDetector(params, start)
+    commander = start_commander(params, start)
     stages = {k: np.zeros(n, dtype=np.bool_) for k in ("gc", "ml", "ld", "ff", "armed", "disarm")}
     flags: dict[str, Any] = {k: np.zeros(n, dtype=np.bool_) for k in MC_FLAG_COLUMNS}
     floats: dict[str, Any] = {k: np.zeros(n, dtype=np.float64) for k in MC_FLOAT_COLUMNS}

@@ -4,7 +4,9 @@ Traces are generated from a seed plus hypothesis-chosen knobs: every profile; Na
 validity drop-outs (v_xy, v_z, z, xy) and stale or never-received local positions; arming
 toggles; a range sensor absent, present and valid, present and invalid, or flickering; the
 hover-thrust estimate absent, valid, invalid or stale; the descent setpoint off, on or
-switching, climb-rate control toggling; jittered timing and 50/100 Hz rows; free-fall dips.
+switching, climb-rate control toggling; jittered timing and 50/100 Hz rows; free-fall dips; a
+VTOL switching between hover and fixed-wing flight; and a start state other than PX4's boot
+(stages, armed before the first row, taken off or not: what a replay sets from a log).
 They are built from "ground" and "air" blocks (or one whole flight) so that ground contact,
 maybe landed, landed, takeoffs and auto-disarms actually happen. Parameter points are drawn from
 the profile's parameters, including the commander's. The window length of the fast form is
@@ -29,6 +31,7 @@ from fwland.detector.commander import AutoDisarm
 from fwland.detector.hysteresis import Hysteresis
 from fwland.detector.mc_fast import run_mc_fast, run_mc_grid
 from fwland.detector.mc_fast_parts import (
+    CommanderCarry,
     Timing,
     auto_disarm,
     delays_us,
@@ -38,8 +41,8 @@ from fwland.detector.mc_fast_parts import (
     run_start,
 )
 from fwland.detector.mc_inputs import MulticopterInputs
-from fwland.detector.mc_model import MC_OUTPUT_COLUMNS
-from fwland.detector.mc_reference import run_mc_reference
+from fwland.detector.mc_model import MC_OUTPUT_COLUMNS, McStart
+from fwland.detector.mc_reference import run_mc_reference, start_commander
 
 PROFILE = st.sampled_from(list(MC_PROFILES))
 
@@ -61,6 +64,7 @@ class Knobs:
     block_len: float
     flight: bool  # ground, air, ground: takeoff, landing and auto-disarm happen
     boot: bool  # start at t = 0 (PX4's zero timestamps)
+    vtol: bool = False  # rotary_wing switches in blocks (a VTOL in fixed-wing flight)
 
 
 knobs_st = st.builds(
@@ -80,7 +84,25 @@ knobs_st = st.builds(
     block_len=st.sampled_from([20.0, 80.0, 250.0]),
     flight=st.booleans(),
     boot=st.booleans(),
+    vtol=st.booleans(),
 )
+
+
+@st.composite
+def start_st(draw: st.DrawFn, t0_s: float) -> McStart:
+    """PX4's boot, or a state a replay could set from a log: any stage states, armed before the
+    first row (at or before ``t0_s``) with or without a takeoff."""
+    if draw(st.integers(0, 3)) == 0:
+        return McStart()
+    armed = draw(st.booleans())
+    since = draw(st.floats(0.0, t0_s)) if armed else None
+    return McStart(
+        ground_contact=draw(st.booleans()),
+        maybe_landed=draw(st.booleans()),
+        landed=draw(st.booleans()),
+        armed_since_s=since,
+        taken_off=armed and draw(st.booleans()),
+    )
 
 
 def _blocks(g: np.random.Generator, n: int, mean_len: float) -> np.ndarray:
@@ -171,6 +193,8 @@ def make_trace(k: Knobs) -> MulticopterInputs:
             "flicker": _blocks(g, n, 30.0),
         }[k.range_mode]
         cols["dist_bottom_m"] = np.where(air, g.uniform(1.5, 20.0, n), g.uniform(0.05, 1.2, n))
+    if k.vtol:
+        cols["rotary_wing"] = _blocks(g, n, k.block_len)
     return MulticopterInputs.from_columns(cols)
 
 
@@ -241,11 +265,12 @@ STAGES = ("ground_contact", "maybe_landed", "landed", "freefall", "armed", "disa
 def test_grid_equals_reference(data: st.DataObject, knobs: Knobs, profile: str, rows: int) -> None:
     inputs = make_trace(knobs)
     points = _points(data, profile, 4)
+    start = data.draw(start_st(float(inputs.t_s[0])))
     with window_rows(rows):
-        grid = run_mc_grid(inputs, points)
+        grid = run_mc_grid(inputs, points, start)
     assert grid.reference_points == 0
     for j, q in enumerate(points):
-        ref = run_mc_reference(inputs, q)
+        ref = run_mc_reference(inputs, q, start)
         for name in STAGES:
             np.testing.assert_array_equal(getattr(grid, name)[:, j], getattr(ref, name), name)
 
@@ -257,9 +282,10 @@ def test_fast_equals_reference_on_every_column(
 ) -> None:
     inputs = make_trace(knobs)
     point = _points(data, profile, 2)[-1]
+    start = data.draw(start_st(float(inputs.t_s[0])))
     with window_rows(rows):
-        fast = run_mc_fast(inputs, point)
-    ref = run_mc_reference(inputs, point)
+        fast = run_mc_fast(inputs, point, start)
+    ref = run_mc_reference(inputs, point, start)
     for name in MC_OUTPUT_COLUMNS:
         np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), name)
 
@@ -384,3 +410,42 @@ def test_auto_disarm_equals_the_commander(seed: int, n: int, land: float, prflt:
     last_off = last_index(~armed_in)
     latched = latch_disarm(armed_in, got, last_off, 0, np.array([-1]))
     np.testing.assert_array_equal(latched[:, 0], armed)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(1, 300),
+    land=st.sampled_from([-1.0, 0.05, 0.3]),
+    prflt=st.sampled_from([-1.0, 0.05, 0.5]),
+    landed0=st.booleans(),
+    taken_off=st.booleans(),
+    before_us=st.integers(0, 600_000),
+)
+def test_auto_disarm_from_an_armed_start_equals_the_commander(
+    seed: int, n: int, land: float, prflt: float, landed0: bool, taken_off: bool, before_us: int
+) -> None:
+    """Armed before the first row (a log that starts armed): the preflight disarm counts from
+    that arming, a takeoff before it arms the landing disarm instead."""
+    g = np.random.default_rng(seed)
+    t = 1_000_000 + np.cumsum(g.integers(1, 20_000, n)).astype(np.int64)
+    landed, armed_in = _blocks(g, n, 8.0), _blocks(g, n, 30.0) | (np.arange(n) < n // 3)
+    start = McStart(
+        landed=landed0, armed_since_s=(int(t[0]) - before_us) / 1e6, taken_off=taken_off
+    )
+    params = make_params("px4-mc-1.16").with_values(
+        {"COM_DISARM_LAND": land, "COM_DISARM_PRFLT": prflt}
+    )
+    commander = start_commander(params, start)
+    armed, expected = [], []
+    for a, ld, now in zip(armed_in.tolist(), landed.tolist(), t.tolist(), strict=True):
+        eff = commander.effective_armed(a)
+        armed.append(eff)
+        expected.append(commander.update(eff, ld, now))
+    timing = Timing(t, np.zeros(n, bool))
+    carry = CommanderCarry.start(1, start)
+    got, _ = auto_disarm(
+        landed[:, None], np.array(armed)[:, None], timing, delays_us([land]), delays_us([prflt]),
+        0, carry,
+    )  # fmt: skip
+    np.testing.assert_array_equal(got[:, 0], expected)

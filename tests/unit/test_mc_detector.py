@@ -16,7 +16,7 @@ import pytest
 from fwland.core.params import ParamSet, make_params
 from fwland.detector.mc_fast import run_mc_fast, run_mc_grid
 from fwland.detector.mc_inputs import MulticopterInputs
-from fwland.detector.mc_model import MC_OUTPUT_COLUMNS, McOutput, thresholds
+from fwland.detector.mc_model import BOOT, MC_OUTPUT_COLUMNS, McOutput, McStart, thresholds
 from fwland.detector.mc_reference import run_mc_reference
 
 F32 = np.float32
@@ -45,13 +45,13 @@ def mc_cycles(n: int, rate_hz: float = 100.0, t0: float = 10.0, **cols: Any) -> 
     return MulticopterInputs.from_columns({k: np.broadcast_to(v, (n,)) for k, v in base.items()})
 
 
-def both(inputs: MulticopterInputs, params: ParamSet) -> McOutput:
+def both(inputs: MulticopterInputs, params: ParamSet, start: McStart = BOOT) -> McOutput:
     """The reference run, after checking that the fast and grid forms agree with it."""
-    ref = run_mc_reference(inputs, params)
-    fast = run_mc_fast(inputs, params)
+    ref = run_mc_reference(inputs, params, start)
+    fast = run_mc_fast(inputs, params, start)
     for name in MC_OUTPUT_COLUMNS:
         np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), err_msg=name)
-    grid = run_mc_grid(inputs, [params])
+    grid = run_mc_grid(inputs, [params], start)
     assert grid.reference_points == 0
     for name, arr in grid.point(0).items():
         np.testing.assert_array_equal(arr, getattr(ref, name), err_msg=name)
@@ -292,6 +292,62 @@ def test_landing_auto_disarm_after_a_takeoff_and_preflight_disarm() -> None:
     assert t1[idle.disarm].tolist() == [20.5]
     never = both(mc_cycles(1200, armed=t1 >= 10.5), p.with_values({"COM_DISARM_PRFLT": -1}))
     assert not never.disarm.any()
+
+
+# --- a start other than the boot (replays of logs that start armed) ------------------------------
+
+
+def test_a_start_in_flight_has_no_boot_transitions_and_disarms_after_the_landing() -> None:
+    p = make_params("px4-mc-1.16")
+    flying = touchdown(n=500)  # thrust 0.5 until 11.0 s, then idle on the ground
+    in_air = McStart(False, False, False, armed_since_s=5.0, taken_off=True)
+    out = both(flying, p, in_air)
+    t = out.t_s
+    assert not out.landed[t < 11.0].any() and not out.ground_contact[t < 11.0].any()
+    # ground contact 11.34, maybe landed 11.68, landed 12.02 (1/3 s each), disarm 2 s later
+    assert rise_time(t, out.landed) == 12.02 and t[out.disarm].tolist() == [14.02]
+    # from the boot the first row is a takeoff (landed boots True, drops in that row), one
+    # the log never had; the in-flight start has none (landed False before and after row 0)
+    booted = both(flying, p)
+    assert not booted.landed[:100].any() and not booted.ground_contact[:100].any()
+    assert not in_air.landed and not out.landed[0]
+
+
+def test_an_armed_start_counts_the_preflight_disarm_from_its_arming_time() -> None:
+    p = make_params("px4-mc-1.16")  # COM_DISARM_PRFLT 10 s
+    idle = mc_cycles(1100)  # armed from 10.0 s, on the ground
+    armed_early = McStart(armed_since_s=3.0)  # landed, armed 7 s before the first row
+    assert idle.t_s[both(idle, p, armed_early).disarm].tolist() == [13.0]
+    assert idle.t_s[both(idle, p).disarm].tolist() == [20.0]  # boot: armed at the first row
+    taken_off = McStart(armed_since_s=3.0, taken_off=True)  # landed after a flight
+    assert idle.t_s[both(idle, p, taken_off).disarm].tolist() == [12.0]  # 2 s from row 0
+    with pytest.raises(ValueError, match="after the first row"):
+        run_mc_reference(idle, p, McStart(armed_since_s=10.5))
+    with pytest.raises(ValueError, match="needs armed_since_s"):
+        McStart(taken_off=True)
+
+
+# --- VTOL ---------------------------------------------------------------------------------------
+
+
+def test_a_vtol_in_fixed_wing_flight_is_never_maybe_landed_or_in_free_fall() -> None:
+    t = 10.0 + np.arange(400) / 100.0
+    fixed_wing = (t >= 10.5) & (t < 12.0)
+    falling = (t >= 10.6) & (t < 11.5)
+    inputs = mc_cycles(
+        400,
+        rotary_wing=~fixed_wing,
+        az_m_s2=np.where(falling, -1.0, -9.81),
+        climb_rate_control=False,  # no descent gate on ground contact
+    )  # idle on the ground: every multicopter condition holds
+    out = both(inputs, make_params("px4-mc-1.16"))
+    assert out.landed[t < 10.5].all() and not out.landed[fixed_wing].any()
+    assert not out.maybe_landed[fixed_wing].any() and not out.freefall.any()
+    assert out.ground_contact.all()  # ground contact is the multicopter logic throughout
+    # back in hover: maybe landed 12.0 + 1/3 s, landed + 1/3 s
+    assert rise_time(t, out.maybe_landed) == 12.34 and rise_time(t, out.landed) == 12.68
+    disarmed = both(mc_cycles(400, armed=False, rotary_wing=False), make_params("px4-mc-1.16"))
+    assert disarmed.landed.all()  # "only trigger if disarmed" in fixed-wing mode
 
 
 # --- the seed rules (v1.7 - v1.10) ----------------------------------------------------------------
