@@ -1,5 +1,5 @@
-"""``fwland replay``: replay a PX4 ULog through the land detector (a shell over
-fwland.logs.replay)."""
+"""``fwland replay``: replay a PX4 ULog through the land detector PX4 ran on its vehicle (a
+shell over :func:`fwland.logs.dispatch.replay_log`)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,10 @@ from pathlib import Path
 import click
 
 from fwland.core.grid import parse_assignments, parse_grid
-from fwland.logs.replay import DEFAULT_TOLERANCE_S, replay
+from fwland.logs.dispatch import VEHICLES, replay_log
+from fwland.logs.mc_files import format_mc_report, write_mc_outputs
+from fwland.logs.mc_replay import McReplayResult
+from fwland.logs.replay import DEFAULT_TOLERANCE_S
 from fwland.logs.replay_files import format_report, write_outputs
 
 
@@ -26,7 +29,16 @@ from fwland.logs.replay_files import format_report, write_outputs
     "--profile",
     default="auto",
     show_default=True,
-    help="Detector profile, or 'auto' to pick it from the log's version and parameters.",
+    help="Detector profile (px4-1.* fixed wing, px4-mc-* multicopter/VTOL), or 'auto' to pick "
+    "it from the log's version and parameters.",
+)
+@click.option(
+    "--vehicle",
+    type=click.Choice(VEHICLES),
+    default="auto",
+    show_default=True,
+    help="Which detector, when the log does not say which vehicle flew it (vehicle_status, "
+    "MAV_TYPE, VT_TYPE, SYS_AUTOSTART).",
 )
 @click.option(
     "--set",
@@ -58,29 +70,34 @@ def replay_command(
     log: Path,
     out_dir: Path | None,
     profile: str,
+    vehicle: str,
     assignments: tuple[str, ...],
     grid_specs: tuple[str, ...],
     tolerance_s: float,
     allow_truncated: bool,
     no_plot: bool,
 ) -> None:
-    """Replay a PX4 flight log (.ulg) through fwland's land detector.
+    """Replay a PX4 flight log (.ulg) through the land detector PX4 ran on its vehicle.
 
-    Reads the detector's inputs from LOG, steps the detector at the firmware's rate holding
-    each logged topic's last value, uses the log's own LNDFW_* and COM_DISARM_LAND values
-    (unless --set), and prints the reconstructed takeoff/landing times next to the logged
-    ones. Writes detector_inputs.csv (input of `fwland detect`), replay.params (the values
-    used), replay.csv, replay.json, replay.png and, with --grid, grid.csv.
+    Fixed wings go through the fixed-wing detector (LNDFW_*), multicopters and VTOLs through
+    the multicopter one (LNDMC_*; a VTOL's multicopter stages only while it hovers). Reads
+    the detector's inputs from LOG, steps the detector at the firmware's rate holding each
+    logged topic's last value, uses the log's own parameters (unless --set), and prints every
+    reconstructed transition next to the logged one with its cause. Writes
+    detector_inputs.csv (input of `fwland detect`), replay.params (the values used),
+    replay.csv, replay.json, replay.png and, with --grid, grid.csv.
 
     \b
     Examples:
       fwland replay flight.ulg -o replay/
       fwland replay flight.ulg --set LNDFW_AIRSPD_MAX=6 --grid LNDFW_VEL_XY_MAX=3:6:0.5
+      fwland replay quad.ulg --grid LNDMC_Z_VEL_MAX=0.1:0.5:0.05 --grid MPC_THR_HOVER=0.4,0.5
     """
     # with --profile auto the ranges are checked once the log has chosen the profile
     known = None if profile == "auto" else profile
-    result = replay(
+    result = replay_log(
         log,
+        vehicle=vehicle,
         profile=profile,
         overrides=parse_assignments(assignments, known),
         grid=parse_grid(grid_specs, known),
@@ -88,10 +105,16 @@ def replay_command(
         allow_truncated=allow_truncated,
     )
     target = out_dir if out_dir is not None else Path(f"{log.stem}_replay")
-    paths = write_outputs(result, target, plot=not no_plot)
-    click.echo(format_report(result))
+    if isinstance(result, McReplayResult):
+        paths = write_mc_outputs(result, target, plot=not no_plot)
+        click.echo(format_mc_report(result))
+        vehicle_opt = " --vehicle multicopter"
+    else:
+        paths = write_outputs(result, target, plot=not no_plot)
+        click.echo(format_report(result))
+        vehicle_opt = ""
     click.echo("wrote:    " + ", ".join(str(p) for p in paths))
     click.echo(
-        f"re-run:   fwland detect {target / 'detector_inputs.csv'} --profile "
+        f"re-run:   fwland detect{vehicle_opt} {target / 'detector_inputs.csv'} --profile "
         f"{result.profile.name} --params {target / 'replay.params'} -o detect.csv"
     )

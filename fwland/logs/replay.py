@@ -172,16 +172,22 @@ def replay(
     grid: Mapping[str, Sequence[float]] | None = None,
     tolerance_s: float = DEFAULT_TOLERANCE_S,
     allow_truncated: bool = False,
+    raw: ulog.RawLog | None = None,
 ) -> ReplayResult:
     """Replay the ULog at ``path``; see the module docstring.
 
     ``overrides``: parameter name -> value, replacing the log's (``--set``); ``grid``: name ->
     values, what-if axes around the replay's parameters (``--grid``). Both are checked against
-    the chosen profile (names, ranges) before the log is resampled.
+    the chosen profile (names, ranges) before the log is resampled. ``raw``: the log already
+    parsed (:func:`fwland.logs.ulog.read_raw`; ``fwland replay`` parses once to find the
+    vehicle).
     """
     if not tolerance_s > 0:
         raise FwlandError(f"--tolerance must be > 0 s, got {tolerance_s!r}")
-    log = ulog.read_ulog(path, allow_truncated=allow_truncated)
+    if raw is not None:
+        log = ulog.fixed_wing_data(raw)
+    else:
+        log = ulog.read_ulog(path, allow_truncated=allow_truncated)
     prof, reason = choose_profile(log.meta, profile)
     auto, auto_reason = choose_profile(log.meta)
     mismatch = (

@@ -18,7 +18,8 @@ import contextlib
 import importlib
 import io
 import struct
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -63,20 +64,75 @@ def _pyulog() -> Any:
         ) from exc
 
 
-def read_ulog(path: str | Path, *, allow_truncated: bool = False) -> LogData:
-    """Read a PX4 ULog into topics, reference transitions and metadata.
+@dataclass(frozen=True)
+class RawLog:
+    """A parsed ULog as plain data, before any vehicle-specific mapping.
 
-    Raises :class:`InputFileError` for a missing, truncated or corrupt file (a truncated file is
-    accepted with ``allow_truncated``: its readable part is used and a note says so), a vehicle
-    that is not a fixed wing, or a log without local position / acceleration / gyro.
+    ``tables``: (topic, multi_id) -> field -> numpy array (pyulog's arrays, ``timestamp`` in
+    microseconds since boot); ``params``: initial parameters; ``messages``: (t_s since log
+    start, text) of the logged messages; ``notes``: what reading the file found (truncation).
     """
+
+    path: Path
+    start_us: int
+    last_us: int
+    tables: Mapping[tuple[str, int], Mapping[str, Any]]
+    params: Mapping[str, float]
+    info: Mapping[str, Any]
+    messages: tuple[tuple[float, str], ...]
+    notes: tuple[str, ...]
+    handle: Any = field(repr=False, compare=False)  # the pyulog ULog (for the fixed-wing reader)
+
+    @property
+    def sitl(self) -> bool:
+        """The log comes from PX4's simulator (``ver_hw`` PX4_SITL)."""
+        return "SITL" in str(self.info.get("ver_hw", "")).upper()
+
+
+def read_raw(path: str | Path, *, allow_truncated: bool = False) -> RawLog:
+    """Parse a PX4 ULog once (the checks of :func:`read_ulog`, no vehicle check)."""
     p = Path(path)
     if not p.is_file():
         raise InputFileError(f"{p}: no such log file")
     notes: list[str] = []
     ulog = _open(p, allow_truncated, notes)
     start_us = int(ulog.start_timestamp)
-    tables = {(d.name, d.multi_id): d.data for d in ulog.data_list}
+    messages = tuple(
+        ((int(m.timestamp) - start_us) / 1e6, str(m.message).strip()) for m in ulog.logged_messages
+    )
+    return RawLog(
+        path=p,
+        start_us=start_us,
+        last_us=int(ulog.last_timestamp),
+        tables={(d.name, d.multi_id): d.data for d in ulog.data_list},
+        params={str(k): float(v) for k, v in ulog.initial_parameters.items()},
+        info=dict(ulog.msg_info_dict),
+        messages=messages,
+        notes=tuple(notes),
+        handle=ulog,
+    )
+
+
+def log_meta(raw: RawLog, notes: Sequence[str] = ()) -> LogMeta:
+    """What the log says about itself (version, hardware, vehicle, parameters, rates)."""
+    return _meta(raw.path, raw.handle, raw.tables, raw.start_us, [*raw.notes, *notes])
+
+
+def read_ulog(path: str | Path, *, allow_truncated: bool = False) -> LogData:
+    """Read a PX4 ULog into the fixed-wing detector's topics, reference transitions and
+    metadata.
+
+    Raises :class:`InputFileError` for a missing, truncated or corrupt file (a truncated file is
+    accepted with ``allow_truncated``: its readable part is used and a note says so), a vehicle
+    that is not a fixed wing, or a log without local position / acceleration / gyro.
+    """
+    return fixed_wing_data(read_raw(path, allow_truncated=allow_truncated))
+
+
+def fixed_wing_data(raw: RawLog) -> LogData:
+    """The fixed-wing reading of a parsed log (:func:`read_ulog`)."""
+    p, ulog, start_us, tables = raw.path, raw.handle, raw.start_us, raw.tables
+    notes = list(raw.notes)
     _check_fixed_wing(p, tables, ulog.initial_parameters, notes)
     topics = _topics(p, tables, start_us, notes)
     reference = _reference(tables, ulog, start_us, topics, notes)
@@ -131,9 +187,14 @@ def _check_fixed_wing(
     if kind == "unknown":
         notes.append("vehicle type unknown (no vehicle_status, no MAV_TYPE): assumed fixed wing")
         return
+    if kind in ("rotary wing", "VTOL"):
+        raise InputFileError(
+            f"{p}: this log is from a {kind} vehicle; fwland replays only fixed wings with the "
+            f"fixed-wing land detector: `fwland replay` uses PX4's multicopter detector for it"
+        )
     raise InputFileError(
-        f"{p}: this log is from a {kind} vehicle; fwland replays only PX4's fixed-wing land "
-        f"detector (SPEC 2), so a {kind} log cannot be checked against it"
+        f"{p}: this log is from a {kind} vehicle; fwland replays only fixed-wing, multicopter "
+        f"and VTOL logs (PX4's two land detectors), so a {kind} log cannot be checked"
     )
 
 
