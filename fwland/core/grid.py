@@ -5,8 +5,9 @@
 the user's names to floats); only the CLI parses text. Every check is driven by the profile's
 :class:`~fwland.core.params.ParamSpec`: names and aliases, units in the messages, ranges. With
 ``profile=None`` (``fwland replay --profile auto``, where the profile comes from the log) only
-the syntax and the names are checked here, and the ranges when the values meet the profile
-(:func:`validate_grid`, :meth:`~fwland.core.params.ParamSet.with_values`).
+the syntax and the names are checked here (a fixed-wing or a multicopter name), and the ranges
+when the values meet the profile (:func:`validate_grid`,
+:meth:`~fwland.core.params.ParamSet.with_values`).
 
 The expansion, used by parsing, the default sweep grid and every grid evaluation:
 :func:`grid_axis` (START..STOP by STEP, STOP included within 1e-9 STEP) and
@@ -22,6 +23,7 @@ from itertools import product
 from fwland.core.errors import ParamError
 from fwland.core.params import ParamSet, ParamSpec, canonical_name, param_specs
 from fwland.core.profiles import DEFAULT_PROFILE
+from fwland.core.profiles_mc import MC_PROFILES
 
 #: Grid axes longer than this are almost certainly a typo in STEP.
 MAX_GRID_VALUES = 10_000
@@ -57,13 +59,24 @@ def validate_grid(
     return out
 
 
+def _unpinned_profile(name: str) -> str:
+    """The profile whose spec parses ``name`` before a log has chosen one (``profile=None``):
+    the default fixed-wing profile, else the newest multicopter profile that has it (a
+    multicopter log's LNDMC_* / MPC_*); the default one when none has it (its error names it)."""
+    specs = param_specs(DEFAULT_PROFILE)
+    upper = name.strip().upper()
+    if upper in specs or any(upper in spec.aliases for spec in specs.values()):
+        return DEFAULT_PROFILE
+    return next((p for p in MC_PROFILES if upper in param_specs(p)), DEFAULT_PROFILE)
+
+
 def _claim(
     name: str, profile: str | None, seen: dict[str, str], verb: str
 ) -> tuple[str, ParamSpec]:
     """``name`` upper-cased and its spec in ``profile`` (the default one's for None); naming a
     parameter a second time, under any alias, is a :class:`ParamError` (``seen``: canonical ->
     first spelling)."""
-    prof = profile if profile is not None else DEFAULT_PROFILE
+    prof = profile if profile is not None else _unpinned_profile(name)
     canon = canonical_name(name, prof)
     shown = name.strip().upper()
     if canon in seen:

@@ -53,12 +53,13 @@ def printf_cells(values: npt.NDArray[Any], fmt: str) -> list[str]:
 
 
 def replay_cells(name: str, values: npt.NDArray[Any]) -> list[str]:
-    """A ``replay.csv`` column: booleans 0/1, ``t_s`` to the microsecond, other floats with 7
-    significant digits, any non-finite value ``nan``."""
+    """A ``replay.csv`` column: booleans 0/1, ``t_s`` (and a multicopter replay's
+    ``t_boot_s``) to the microsecond, other floats with 7 significant digits, any non-finite
+    value ``nan``."""
     a = np.asarray(values)
     if a.dtype == np.bool_:
         return ["1" if x else "0" for x in a.tolist()]
-    spec = ".6f" if name == "t_s" else ".7g"
+    spec = ".6f" if name in ("t_s", "t_boot_s") else ".7g"
     return ["nan" if not math.isfinite(x) else format(x, spec) for x in a.astype(float).tolist()]
 
 

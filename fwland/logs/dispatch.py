@@ -15,6 +15,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from fwland.core.errors import FwlandError, InputFileError
+from fwland.core.profiles import PROFILES
 from fwland.core.profiles_mc import MC_PROFILES
 from fwland.logs import ulog
 from fwland.logs.mc_replay import McReplayResult, replay_mc
@@ -34,13 +35,20 @@ def log_vehicle(path: str | Path, *, allow_truncated: bool = False) -> VehicleKi
     return classify(raw.tables, raw.params, sitl=raw.sitl)
 
 
+def _profile_kind(profile: str) -> str | None:
+    """The detector a ``--profile`` belongs to (None for "auto" or an unknown name)."""
+    if profile in MC_PROFILES:
+        return "multicopter"
+    return "fixed-wing" if profile in PROFILES else None
+
+
 def detector_for(kind: VehicleKind, vehicle: str, profile: str) -> str:
     """Which detector replays a log: PX4's for its vehicle; ``vehicle`` (``--vehicle``) or a
     multicopter ``--profile`` decide only when the log does not say; a contradiction is an
     error."""
     if vehicle not in VEHICLES:
         raise FwlandError(f"unknown --vehicle {vehicle!r}; choose one of {', '.join(VEHICLES)}")
-    wanted = vehicle if vehicle != "auto" else "multicopter" if profile in MC_PROFILES else None
+    wanted = vehicle if vehicle != "auto" else _profile_kind(profile)
     own = kind.detector
     if own is None and kind.kind != "unknown":
         raise InputFileError(
@@ -52,7 +60,7 @@ def detector_for(kind: VehicleKind, vehicle: str, profile: str) -> str:
     if wanted is not None and wanted != own:
         raise FwlandError(
             f"this log is from a {kind}: PX4 runs the {own} land detector on it, not the "
-            f"{wanted} one"
+            f"{wanted} one (--vehicle / --profile)"
         )
     return own
 

@@ -108,7 +108,10 @@ def compare_stages(
     for stage in STAGES:
         if stage not in ref.stages:
             continue
-        logged = [x for x in transitions(t_ref, ref.stages[stage], None) if x[0] > t0 + 1e-9]
+        values = ref.stages[stage]
+        # commander messages are transitions themselves (the first one too)
+        first = None if ref.source == "vehicle_land_detected" else not bool(values[0] > 0.5)
+        logged = [x for x in transitions(t_ref, values, first) if x[0] > t0 + 1e-9]
         replay = transitions(t_log_s, getattr(out, stage), before[stage])
         for change, t_l, t_r, ok, note in _match(stage, logged, replay, tol_s):
             cause = "" if t_r is None else causes.of(stage, change == "0->1", t_r)

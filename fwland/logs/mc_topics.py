@@ -346,17 +346,26 @@ def _setpoint(tables: Tables, profile: str, subs: list[Substitution]) -> Series 
         data = _table(tables, topic, fld)
         if data is None:
             continue
+        vz = _f(data, fld)
         if topic != firmware:
+            what = (
+                "the position controller's setpoint, NaN stretches (after ground contact) "
+                "holding the last finite value"
+                if topic == "vehicle_local_position_setpoint"
+                else "the trajectory generator's setpoint"
+            )
             subs.append(
                 Substitution(
                     "descent setpoint",
                     f"{topic}.{fld} ({firmware} not logged)",
-                    f"{firmware}'s vz = {topic}.{fld}",
-                    "the position controller's setpoint, not the trajectory generator's: "
-                    "close in a descent, NaN after ground contact",
+                    f"{firmware}'s vz = {what}",
+                    "a descent the two setpoints disagree on is misread (the position "
+                    "controller stops commanding one once it senses ground contact)",
                 )
             )
-        return Series(f"{topic}.{fld}", _t(data), {"vz": _f(data, fld)})
+            if topic == "vehicle_local_position_setpoint":
+                vz = _forward_fill(vz)
+        return Series(f"{topic}.{fld}", _t(data), {"vz": vz})
     data = _table(tables, "vehicle_land_detected", "in_descend")
     if data is not None:  # PX4's own verdict, as a setpoint that passes / fails every threshold
         vz = np.where(_f(data, "in_descend") > 0.5, 100.0, -100.0)
@@ -380,6 +389,13 @@ def _setpoint(tables: Tables, profile: str, subs: list[Substitution]) -> Series 
         )
     )
     return None
+
+
+def _forward_fill(x: FloatArray) -> FloatArray:
+    """NaN replaced by the last finite value before it (leading NaN kept)."""
+    idx = np.where(np.isfinite(x), np.arange(x.size), -1)
+    last = np.maximum.accumulate(idx)
+    return np.where(last >= 0, x[np.maximum(last, 0)], np.nan)
 
 
 def _hte(
@@ -455,7 +471,8 @@ class McLogReference:
 
     source: str  # "vehicle_land_detected", "commander messages" or "none"
     t_us: IntArray
-    stages: Mapping[str, FloatArray]  # STAGES present -> 0/1 per sample
+    stages: Mapping[str, FloatArray]  # STAGES present -> 0/1 per sample (changes only for
+    # "commander messages": every sample is a transition)
     disarms: tuple[LoggedDisarm, ...] = ()
     flags: Mapping[str, FloatArray] = field(default_factory=dict)  # in_descend, ... snapshots
 
