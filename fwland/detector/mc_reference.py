@@ -30,6 +30,10 @@ Deviations from the firmware, deliberate (each tested in tests/unit/test_mc_dete
   the position controller), and the seed rules return "maybe landed" before the first attitude
   message; neither is representable in the cycle table (no such column; rates are required),
   so neither is modelled.
+- VTOL (``rotary_wing`` False: fixed-wing flight): the v1.14+ ``VtolLandDetector`` rule for
+  every profile (maybe landed and landed "not armed", no free fall); v1.11-v1.13's airspeed
+  rule and the older "false even when disarmed" are not modelled (docs/multicopter.md)
+  (``test_a_vtol_in_fixed_wing_flight_is_never_maybe_landed_or_in_free_fall``).
 - Float arithmetic is IEEE float32 without fused multiply-add; the commander's v1.13+ extras
   (COM_SPOOLUP_TIME, "landed amid a mission", throw launch) are not modelled (as for fixed-wing).
 """

@@ -23,7 +23,8 @@ from fwland.core.params import ParamSet
 from fwland.core.profiles_mc import MulticopterProfile
 from fwland.detector.mc_inputs import MulticopterInputs
 from fwland.detector.mc_model import F32, McOutput, McStart, thresholds
-from fwland.logs.mc_topics import STAGES, McLogReference, Series
+from fwland.logs.mc_logged import STAGES, McLogReference
+from fwland.logs.mc_topics import Series
 from fwland.logs.replay_compare import PAIR_WINDOW_S
 
 FloatArray = npt.NDArray[np.float64]

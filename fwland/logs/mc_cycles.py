@@ -34,10 +34,10 @@ from fwland.core.errors import InputFileError
 from fwland.core.profiles_mc import MulticopterProfile
 from fwland.detector.mc_inputs import MulticopterInputs
 from fwland.detector.mc_model import McStart
+from fwland.logs.mc_logged import McLogReference
 from fwland.logs.mc_topics import (
     SPARSE_INTERVAL_S,
     IntArray,
-    McLogReference,
     McLogTopics,
     Series,
     Substitution,

@@ -22,8 +22,9 @@ from fwland.io import atomic
 from fwland.io.mc_cyclecsv import write_mc_inputs_csv
 from fwland.io.paramsfile import write_params_file
 from fwland.io.plotting import pyplot
+from fwland.logs.mc_logged import STAGES
 from fwland.logs.mc_replay import McReplayResult
-from fwland.logs.mc_topics import STAGES, Series
+from fwland.logs.mc_topics import Series
 from fwland.logs.replay_files import _csv_text_columns, _csv_text_rows, _grid_line, _num
 
 

@@ -30,7 +30,7 @@ from fwland.core.profiles_mc import (
 from fwland.detector.mc_fast import run_mc_fast, run_mc_grid
 from fwland.detector.mc_inputs import MulticopterInputs
 from fwland.detector.mc_model import McOutput
-from fwland.logs import mc_cycles, mc_topics, topics, ulog
+from fwland.logs import mc_cycles, mc_logged, mc_topics, topics, ulog
 from fwland.logs.mc_compare import (
     Causes,
     StageMatch,
@@ -62,7 +62,7 @@ class McReplayResult:
     start: mc_cycles.StartState
     output: McOutput
     log_topics: mc_topics.McLogTopics
-    reference: mc_topics.McLogReference
+    reference: mc_logged.McLogReference
     matches: tuple[StageMatch, ...]
     disarms: tuple[StageMatch, ...]
     tolerance_s: float
@@ -170,7 +170,7 @@ def replay_mc(
     params, origins, pnotes = mc_log_params(meta, prof, dict(overrides or {}))
     axes = validate_grid(grid, prof.name) if grid else {}
     log_topics = mc_topics.mc_topics(raw.tables, prof.name, raw.params)
-    reference = mc_topics.mc_reference(raw.tables, raw.start_us, raw.messages, log_topics.armed)
+    reference = mc_logged.mc_reference(raw.tables, raw.start_us, raw.messages, log_topics.armed)
     dt_us, why = mc_cycles.cycle_interval_us(prof, raw.params)
     clock = mc_cycles.cycle_clock(log_topics, dt_us, why)
     auto_disarms = [raw.start_us + round(d.t_s * 1e6) for d in reference.disarms if d.auto]
@@ -232,7 +232,7 @@ def _grid_rows(
     params: ParamSet,
     axes: Mapping[str, tuple[float, ...]],
     start: mc_cycles.StartState,
-    ref: mc_topics.McLogReference,
+    ref: mc_logged.McLogReference,
     t_log: Any,
     start_us: int,
     tol_s: float,
@@ -266,7 +266,7 @@ def _grid_rows(
 
 
 def landed_reference(
-    ref: mc_topics.McLogReference, start_us: int, t0_s: float
+    ref: mc_logged.McLogReference, start_us: int, t0_s: float
 ) -> topics.LogReference:
     """The logged landed state as the fixed-wing replay's :class:`~fwland.logs.topics.LogReference`
     (for the shared grid.csv columns); transitions after ``t0_s`` only."""

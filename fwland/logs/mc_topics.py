@@ -5,8 +5,8 @@
 (docs/replay.md has the table): each input is a :class:`Series` (sample times in integer
 microseconds since boot, canonical fields). Where the firmware's own topic is not logged the
 next best one is used, or a value is assumed; every such choice is a :class:`Substitution`
-saying what stood in, what was assumed and what it costs. :func:`mc_reference` reads what PX4
-itself decided (``vehicle_land_detected``, the commander's messages, the disarms).
+saying what stood in, what was assumed and what it costs. What PX4 itself decided is read by
+:mod:`fwland.logs.mc_logged`.
 
 Which topic a release read: the collective thrust is ``-vehicle_thrust_setpoint.xyz[2]`` from
 v1.14 (instance 0: a VTOL publishes its multicopter thrust there) and
@@ -18,8 +18,8 @@ Pure numpy.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -117,18 +117,18 @@ class McLogTopics:
         return tuple(s for s in (getattr(self, n) for n in names) if s is not None)
 
 
-def _t(data: Mapping[str, Any]) -> IntArray:
+def times_us(data: Mapping[str, Any]) -> IntArray:
     return np.asarray(data["timestamp"]).astype(np.int64)
 
 
-def _table(tables: Tables, name: str, *fields: str) -> Mapping[str, Any] | None:
+def logged_table(tables: Tables, name: str, *fields: str) -> Mapping[str, Any] | None:
     data = tables.get((name, 0))
     if data is None or len(data.get("timestamp", ())) == 0:
         return None
     return data if all(f in data for f in fields) else None
 
 
-def _f(data: Mapping[str, Any], name: str) -> FloatArray:
+def floats(data: Mapping[str, Any], name: str) -> FloatArray:
     return np.asarray(data[name], dtype=np.float64)
 
 
@@ -172,7 +172,7 @@ def _thrust(tables: Tables, profile: str, subs: list[Substitution]) -> Series:
     if not new:
         candidates[0], candidates[1] = candidates[1], candidates[0]
     for topic, fld, sign in candidates:
-        data = _table(tables, topic, fld)
+        data = logged_table(tables, topic, fld)
         if data is None:
             continue
         source = f"{'-' if sign < 0 else ''}{topic}.{fld}"
@@ -184,7 +184,7 @@ def _thrust(tables: Tables, profile: str, subs: list[Substitution]) -> Series:
                 else "none if the vehicle's controller published both (same collective thrust)"
             )
             subs.append(Substitution("thrust", source, f"{firmware} = {source}", cost))
-        return Series(source, _t(data), {"thrust": sign * _f(data, fld)})
+        return Series(source, times_us(data), {"thrust": sign * floats(data, fld)})
     raise InputFileError(
         "no collective thrust in the log (vehicle_thrust_setpoint, actuator_controls_0 or "
         "vehicle_attitude_setpoint): every multicopter stage needs it, nothing can replace it"
@@ -195,7 +195,7 @@ _LPOS_DEFAULTS = {"v_xy_valid": 1.0, "v_z_valid": 1.0, "xy_valid": 1.0, "z_valid
 
 
 def _lpos(tables: Tables, profile: str, subs: list[Substitution]) -> Series | None:
-    data = _table(tables, "vehicle_local_position", "vx", "vy", "vz")
+    data = logged_table(tables, "vehicle_local_position", "vx", "vy", "vz")
     if data is None:
         subs.append(
             Substitution(
@@ -207,9 +207,9 @@ def _lpos(tables: Tables, profile: str, subs: list[Substitution]) -> Series | No
             )
         )
         return None
-    vals = {k: _f(data, k) for k in ("vx", "vy", "vz")}
+    vals = {k: floats(data, k) for k in ("vx", "vy", "vz")}
     for k, default in _LPOS_DEFAULTS.items():
-        vals[k] = _f(data, k) if k in data else np.full(vals["vx"].shape, default)
+        vals[k] = floats(data, k) if k in data else np.full(vals["vx"].shape, default)
     missing = [k for k in _LPOS_DEFAULTS if k not in data]
     if missing:
         subs.append(
@@ -221,7 +221,7 @@ def _lpos(tables: Tables, profile: str, subs: list[Substitution]) -> Series | No
             )
         )
     if "z_deriv" in data:
-        vals["z_deriv"] = _f(data, "z_deriv")
+        vals["z_deriv"] = floats(data, "z_deriv")
     elif profile in THRUST_SETPOINT_PROFILES:  # only v1.14+ reads it, as a fallback
         subs.append(
             Substitution(
@@ -232,13 +232,13 @@ def _lpos(tables: Tables, profile: str, subs: list[Substitution]) -> Series | No
             )
         )
     if "dist_bottom" in data and "dist_bottom_valid" in data:
-        vals["dist_bottom"] = _f(data, "dist_bottom")
-        vals["dist_bottom_valid"] = _f(data, "dist_bottom_valid")
+        vals["dist_bottom"] = floats(data, "dist_bottom")
+        vals["dist_bottom_valid"] = floats(data, "dist_bottom_valid")
     if "dist_bottom_sensor_bitfield" in data:
         bits = np.asarray(data["dist_bottom_sensor_bitfield"]).astype(np.int64)
         vals["range_sensor"] = ((bits & DIST_BOTTOM_SENSOR_RANGE) > 0).astype(np.float64)
     elif profile in TRAJECTORY_PROFILES:  # v1.12+ has range-sensor rules
-        present = _table(tables, "distance_sensor") is not None
+        present = logged_table(tables, "distance_sensor") is not None
         vals["range_sensor"] = np.full(vals["vx"].shape, float(present))
         subs.append(
             Substitution(
@@ -249,7 +249,7 @@ def _lpos(tables: Tables, profile: str, subs: list[Substitution]) -> Series | No
                 "the x3 stage times and the 1 m check follow that guess",
             )
         )
-    return Series("vehicle_local_position", _t(data), vals)
+    return Series("vehicle_local_position", times_us(data), vals)
 
 
 def _imu(
@@ -257,7 +257,7 @@ def _imu(
 ) -> Series | None:
     for topic, base in ((firmware, "xyz"), ("sensor_combined", raw)):
         keys = [f"{base}[{i}]" for i in range(3)]
-        data = _table(tables, topic, *keys)
+        data = logged_table(tables, topic, *keys)
         if data is None:
             continue
         if topic != firmware:
@@ -269,8 +269,8 @@ def _imu(
                     "unfiltered: vibration can add rotation / free-fall cycles",
                 )
             )
-        vals = {ax: _f(data, k) for ax, k in zip("xyz", keys, strict=True)}
-        return Series(f"{topic}.{base}", _t(data), vals)
+        vals = {ax: floats(data, k) for ax, k in zip("xyz", keys, strict=True)}
+        return Series(f"{topic}.{base}", times_us(data), vals)
     gyro = what == "body rates"
     subs.append(
         Substitution(
@@ -286,10 +286,10 @@ def _imu(
 
 
 def _armed(tables: Tables, subs: list[Substitution]) -> Series | None:
-    data = _table(tables, "actuator_armed", "armed")
+    data = logged_table(tables, "actuator_armed", "armed")
     if data is not None:
-        return Series("actuator_armed.armed", _t(data), {"armed": _f(data, "armed")})
-    data = _table(tables, "vehicle_status", "arming_state")
+        return Series("actuator_armed.armed", times_us(data), {"armed": floats(data, "armed")})
+    data = logged_table(tables, "vehicle_status", "arming_state")
     if data is not None:
         armed = (np.asarray(data["arming_state"]) == ARMING_STATE_ARMED).astype(np.float64)
         subs.append(
@@ -300,7 +300,7 @@ def _armed(tables: Tables, subs: list[Substitution]) -> Series | None:
                 "none expected (both are the commander's state)",
             )
         )
-        return Series("vehicle_status.arming_state", _t(data), {"armed": armed})
+        return Series("vehicle_status.arming_state", times_us(data), {"armed": armed})
     subs.append(
         Substitution("armed", "not logged", "armed throughout", "disarms and re-arms are not seen")
     )
@@ -309,10 +309,10 @@ def _armed(tables: Tables, subs: list[Substitution]) -> Series | None:
 
 def _control(tables: Tables, subs: list[Substitution]) -> Series | None:
     fld = "flag_control_climb_rate_enabled"
-    data = _table(tables, "vehicle_control_mode", fld)
+    data = logged_table(tables, "vehicle_control_mode", fld)
     if data is not None:
-        return Series(f"vehicle_control_mode.{fld}", _t(data), {"climb": _f(data, fld)})
-    data = _table(tables, "vehicle_status", "nav_state")
+        return Series(f"vehicle_control_mode.{fld}", times_us(data), {"climb": floats(data, fld)})
+    data = logged_table(tables, "vehicle_status", "nav_state")
     if data is not None:
         climb = np.isin(np.asarray(data["nav_state"]), CLIMB_RATE_NAV_STATES).astype(np.float64)
         subs.append(
@@ -323,7 +323,7 @@ def _control(tables: Tables, subs: list[Substitution]) -> Series | None:
                 "offboard and custom modes are taken as without climb-rate control",
             )
         )
-        return Series("vehicle_status.nav_state", _t(data), {"climb": climb})
+        return Series("vehicle_status.nav_state", times_us(data), {"climb": climb})
     subs.append(
         Substitution(
             "climb-rate control",
@@ -343,10 +343,10 @@ def _setpoint(tables: Tables, profile: str, subs: list[Substitution]) -> Series 
         order = [order[2], order[0], order[1]]
     firmware = f"{order[0][0]}"
     for topic, fld in order:
-        data = _table(tables, topic, fld)
+        data = logged_table(tables, topic, fld)
         if data is None:
             continue
-        vz = _f(data, fld)
+        vz = floats(data, fld)
         if topic != firmware:
             what = (
                 "the position controller's setpoint, NaN stretches (after ground contact) "
@@ -365,10 +365,10 @@ def _setpoint(tables: Tables, profile: str, subs: list[Substitution]) -> Series 
             )
             if topic == "vehicle_local_position_setpoint":
                 vz = _forward_fill(vz)
-        return Series(f"{topic}.{fld}", _t(data), {"vz": vz})
-    data = _table(tables, "vehicle_land_detected", "in_descend")
+        return Series(f"{topic}.{fld}", times_us(data), {"vz": vz})
+    data = logged_table(tables, "vehicle_land_detected", "in_descend")
     if data is not None:  # PX4's own verdict, as a setpoint that passes / fails every threshold
-        vz = np.where(_f(data, "in_descend") > 0.5, 100.0, -100.0)
+        vz = np.where(floats(data, "in_descend") > 0.5, 100.0, -100.0)
         subs.append(
             Substitution(
                 "descent setpoint",
@@ -378,7 +378,7 @@ def _setpoint(tables: Tables, profile: str, subs: list[Substitution]) -> Series 
                 "a --set/--grid of the descent threshold",
             )
         )
-        return Series("vehicle_land_detected.in_descend", _t(data), {"vz": vz})
+        return Series("vehicle_land_detected.in_descend", times_us(data), {"vz": vz})
     subs.append(
         Substitution(
             "descent setpoint",
@@ -401,12 +401,12 @@ def _forward_fill(x: FloatArray) -> FloatArray:
 def _hte(
     tables: Tables, profile: str, params: Mapping[str, float], subs: list[Substitution]
 ) -> Series | None:
-    data = _table(tables, "hover_thrust_estimate", "hover_thrust", "valid")
+    data = logged_table(tables, "hover_thrust_estimate", "hover_thrust", "valid")
     if data is not None:
         return Series(
             "hover_thrust_estimate",
-            _t(data),
-            {"hover": _f(data, "hover_thrust"), "valid": _f(data, "valid")},
+            times_us(data),
+            {"hover": floats(data, "hover_thrust"), "valid": floats(data, "valid")},
         )
     if profile in ("px4-mc-1.10", "px4-mc-1.8") or params.get("MPC_USE_HTE", 1.0) != 1.0:
         return None  # not read by that release / with MPC_USE_HTE = 0
@@ -423,7 +423,7 @@ def _hte(
 
 
 def _status(tables: Tables) -> Series | None:
-    data = _table(tables, "vehicle_status")
+    data = logged_table(tables, "vehicle_status")
     if data is None:
         return None
     vals: dict[str, FloatArray] = {}
@@ -435,95 +435,14 @@ def _status(tables: Tables) -> Series | None:
     if fw is not None:
         vals["fixed_wing"] = fw.astype(np.float64)
     if "in_transition_mode" in data:
-        vals["in_transition"] = _f(data, "in_transition_mode")
-    return Series("vehicle_status", _t(data), vals)
+        vals["in_transition"] = floats(data, "in_transition_mode")
+    return Series("vehicle_status", times_us(data), vals)
 
 
 def _takeoff(tables: Tables) -> Series | None:
-    data = _table(tables, "takeoff_status", "takeoff_state")
+    data = logged_table(tables, "takeoff_status", "takeoff_state")
     if data is None:
         return None
-    return Series("takeoff_status.takeoff_state", _t(data), {"state": _f(data, "takeoff_state")})
-
-
-# --------------------------------------------------------------------------- what PX4 decided
-
-#: vehicle_land_detected stages compared with the replay, in order.
-STAGES = ("ground_contact", "maybe_landed", "landed", "freefall")
-
-
-@dataclass(frozen=True)
-class LoggedDisarm:
-    """A logged disarm: time (s since log start) and how (the commander's message)."""
-
-    t_s: float
-    how: str  # "landing", "preflight" or the commander's text ("other")
-
-    @property
-    def auto(self) -> bool:
-        return self.how in ("landing", "preflight")
-
-
-@dataclass(frozen=True)
-class McLogReference:
-    """What PX4 decided in the flight: the stage series of ``vehicle_land_detected`` (or only
-    landed, from the commander's messages), and the disarms."""
-
-    source: str  # "vehicle_land_detected", "commander messages" or "none"
-    t_us: IntArray
-    stages: Mapping[str, FloatArray]  # STAGES present -> 0/1 per sample (changes only for
-    # "commander messages": every sample is a transition)
-    disarms: tuple[LoggedDisarm, ...] = ()
-    flags: Mapping[str, FloatArray] = field(default_factory=dict)  # in_descend, ... snapshots
-
-
-def mc_reference(
-    tables: Tables, start_us: int, messages: Sequence[tuple[float, str]], armed: Series | None
-) -> McLogReference:
-    """The logged stages and disarms (``messages``: (t_s since log start, text))."""
-    disarms = _disarms(messages, armed, start_us)
-    data = _table(tables, "vehicle_land_detected", "landed")
-    if data is not None:
-        stages = {k: _f(data, k) for k in STAGES if k in data}
-        flags = {
-            k: _f(data, k)
-            for k in ("in_descend", "has_low_throttle", "vertical_movement", "rotational_movement")
-            if k in data
-        }
-        return McLogReference("vehicle_land_detected", _t(data), stages, disarms, flags)
-    t, landed = [], []
-    for t_s, text in messages:
-        for phrase, value in (("Takeoff detected", 0.0), ("Landing detected", 1.0)):
-            if phrase in text:
-                t.append(start_us + round(t_s * 1e6))
-                landed.append(value)
-    if t:
-        return McLogReference(
-            "commander messages",
-            np.asarray(t, dtype=np.int64),
-            {"landed": np.asarray(landed)},
-            disarms,
-        )
-    return McLogReference("none", np.zeros(0, np.int64), {}, disarms)
-
-
-def _disarms(
-    messages: Sequence[tuple[float, str]], armed: Series | None, start_us: int
-) -> tuple[LoggedDisarm, ...]:
-    """Each armed -> disarmed change of the armed input, named by the commander's message."""
-    if armed is None:
-        return ()
-    a = armed.values["armed"] > 0.5
-    idx = np.flatnonzero(a[:-1] & ~a[1:]) + 1
-    out = []
-    texts = [(t, m) for t, m in messages if "Disarmed" in m]
-    for i in idx:
-        t_s = (int(armed.t_us[i]) - start_us) / 1e6
-        near = [m for t, m in texts if abs(t - t_s) <= 0.5]
-        how = near[0].split("]")[-1].strip() if near else "disarmed (no message)"
-        if near and "landing" in how.lower():
-            how = "landing"
-        elif near and "preflight" in how.lower():
-            how = "preflight"
-        out.append(LoggedDisarm(t_s, how))
-    return tuple(out)
+    return Series(
+        "takeoff_status.takeoff_state", times_us(data), {"state": floats(data, "takeoff_state")}
+    )

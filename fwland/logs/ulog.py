@@ -1,7 +1,9 @@
 """PX4 ULog -> the detector's inputs as logged (SPEC 10). The only module that imports pyulog.
 
 pyulog is an optional extra (``pip install "fwland[ulog]"``) and is imported lazily, so the rest of
-fwland works without it. :func:`read_ulog` reads a log into plain arrays
+fwland works without it. :func:`read_raw` parses a log once into plain tables
+(:class:`RawLog`, what the multicopter replay and the vehicle check read);
+:func:`read_ulog` (= :func:`fixed_wing_data` of it) reads a fixed-wing log into plain arrays
 (:class:`~fwland.logs.topics.LogTopics`, one :class:`~fwland.logs.topics.Topic` per detector
 input, with canonical field names), the logged reference transitions
 (``vehicle_land_detected.landed``, else the commander's "Takeoff detected" / "Landing detected"

@@ -258,3 +258,31 @@ def test_the_replay_is_byte_stable_and_params_are_validated(
     assert again.matches == results[V1161].matches
     p = make_params("px4-mc-1.16", {k.name: k.value for k in again.param_origins})
     assert p == again.params
+
+
+def test_the_intermediate_flags_match_the_logged_snapshots(
+    results: dict[str, McReplayResult],
+) -> None:
+    """vehicle_land_detected also logs PX4's intermediate flags (a snapshot at each
+    publication: on a stage change or every second). The replay's flags at the same instants
+    agree at 85 % of the samples or more per flag and log (measured: in_descend 90-100 %, the
+    misses are publications at the instant the 5 Hz-logged setpoint crosses its threshold;
+    has_low_throttle 100 %), 95 % over all."""
+    pairs = (("in_descend", "in_descend"), ("has_low_throttle", "low_thrust"),
+             ("vertical_movement", "vertical_movement"),
+             ("rotational_movement", "rotational_movement"))  # fmt: skip
+    hits = total = 0
+    for name, res in results.items():
+        ref = res.reference
+        k = np.searchsorted(res.clock.t_us, ref.t_us, side="right") - 1
+        seen = k >= 0
+        for logged_name, ours in pairs:
+            logged = ref.flags[logged_name][seen] > 0.5
+            mine = np.asarray(getattr(res.output, ours))[k[seen]]
+            share = float(np.mean(logged == mine))
+            assert share >= 0.85, (name, logged_name, share)
+            if logged_name == "has_low_throttle":
+                assert share == 1.0, name
+            hits += int(np.sum(logged == mine))
+            total += int(seen.sum())
+    assert hits / total >= 0.95

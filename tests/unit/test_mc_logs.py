@@ -13,7 +13,7 @@ import pytest
 
 from fwland.core.errors import FwlandError, InputFileError
 from fwland.core.profiles_mc import MC_PROFILES
-from fwland.logs import dispatch, mc_cycles, mc_topics
+from fwland.logs import dispatch, mc_cycles, mc_logged, mc_topics
 from fwland.logs.mc_replay import McReplayResult
 from fwland.logs.replay import ReplayResult
 from fwland.logs.vehicle import VehicleKind, classify
@@ -235,7 +235,7 @@ def test_the_start_state_is_read_from_vehicle_land_detected_and_vehicle_status()
         2, 500_000, armed_time=T0 - 20_000_000, takeoff_time=T0 - 10_000_000, vehicle_type=1
     )
     tp = mc_topics.mc_topics(t, "px4-mc-1.16", {})
-    ref = mc_topics.mc_reference(t, T0, (), tp.armed)
+    ref = mc_logged.mc_reference(t, T0, (), tp.armed)
     inputs, _ = mc_cycles.cycle_table(tp, mc_cycles.cycle_clock(tp, 10_000, "test"))
     st = mc_cycles.start_state(tp, ref, inputs, T0)
     assert (st.start.ground_contact, st.start.maybe_landed, st.start.landed) == (False,) * 3
