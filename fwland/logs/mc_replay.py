@@ -169,7 +169,7 @@ def replay_mc(
             notes.append(f"the log looks like {auto.name} ({auto_reason})")
     params, origins, pnotes = mc_log_params(meta, prof, dict(overrides or {}))
     axes = validate_grid(grid, prof.name) if grid else {}
-    log_topics = mc_topics.mc_topics(raw.tables, prof.name, raw.params)
+    log_topics = mc_topics.mc_topics(raw.tables, prof.name, raw.params, vtol=vehicle.kind == "VTOL")
     reference = mc_logged.mc_reference(raw.tables, raw.start_us, raw.messages, log_topics.armed)
     dt_us, why = mc_cycles.cycle_interval_us(prof, raw.params)
     clock = mc_cycles.cycle_clock(log_topics, dt_us, why)

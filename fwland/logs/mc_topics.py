@@ -132,8 +132,12 @@ def floats(data: Mapping[str, Any], name: str) -> FloatArray:
     return np.asarray(data[name], dtype=np.float64)
 
 
-def mc_topics(tables: Tables, profile: str, params: Mapping[str, float]) -> McLogTopics:
-    """The detector inputs of a multicopter / VTOL log for ``profile`` (module docstring).
+def mc_topics(
+    tables: Tables, profile: str, params: Mapping[str, float], *, vtol: bool = False
+) -> McLogTopics:
+    """The detector inputs of a multicopter / VTOL log for ``profile`` (module docstring);
+    ``vtol``: the vehicle is a VTOL (:func:`fwland.logs.vehicle.classify`), whose flight mode
+    switches the multicopter stages.
 
     Raises :class:`InputFileError` when there is no thrust at all (nothing can stand in).
     """
@@ -142,8 +146,17 @@ def mc_topics(tables: Tables, profile: str, params: Mapping[str, float]) -> McLo
     lpos = _lpos(tables, profile, subs)
     gyro = _imu(tables, "vehicle_angular_velocity", "gyro_rad", "body rates", subs)
     accel = _imu(tables, "vehicle_acceleration", "accelerometer_m_s2", "specific force", subs)
-    status = _status(tables)
-    vtol = status is not None and "fixed_wing" in status.values
+    status = _status(tables, vtol)
+    if vtol and (status is None or "fixed_wing" not in status.values):
+        subs.append(
+            Substitution(
+                "VTOL flight mode",
+                "vehicle_status.vehicle_type not logged",
+                "hover throughout (the multicopter stages always run)",
+                "in fixed-wing flight the replay can detect landings PX4 could not",
+            )
+        )
+        vtol = False
     return McLogTopics(
         thrust=thrust,
         lpos=lpos,
@@ -422,7 +435,7 @@ def _hte(
     return None
 
 
-def _status(tables: Tables) -> Series | None:
+def _status(tables: Tables, vtol: bool) -> Series | None:
     data = logged_table(tables, "vehicle_status")
     if data is None:
         return None
@@ -430,8 +443,7 @@ def _status(tables: Tables) -> Series | None:
     for k in ("armed_time", "takeoff_time"):
         if k in data:
             vals[f"{k}_us"] = np.asarray(data[k]).astype(np.int64).astype(np.float64)
-    is_vtol = "is_vtol" in data and bool(np.any(np.asarray(data["is_vtol"])))
-    fw = fixed_wing_mode(data) if is_vtol else None
+    fw = fixed_wing_mode(data) if vtol else None
     if fw is not None:
         vals["fixed_wing"] = fw.astype(np.float64)
     if "in_transition_mode" in data:

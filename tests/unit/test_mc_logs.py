@@ -282,3 +282,19 @@ def test_a_vtol_in_fixed_wing_mode_at_touchdown_is_not_landed(tmp_path: Path) ->
 def test_mc_profiles_are_refused_for_a_fixed_wing_log() -> None:
     with pytest.raises(FwlandError, match="not the multicopter one"):
         dispatch.replay_log(real_log(), profile=next(iter(MC_PROFILES)))
+
+
+def test_a_vtol_without_its_flight_mode_is_named() -> None:
+    t = quad_tables()
+    t[("vehicle_status", 0)] = table(3, arming_state=2)  # no vehicle_type / is_rotary_wing
+    tp = mc_topics.mc_topics(t, "px4-mc-1.16", {}, vtol=True)
+    assert [s.input for s in tp.substitutions] == ["VTOL flight mode"] and not tp.vtol
+    t[("vehicle_status", 0)] = table(3, vehicle_type=np.array([1, 2, 1]))
+    tp = mc_topics.mc_topics(t, "px4-mc-1.16", {}, vtol=True)
+    assert tp.vtol and tp.substitutions == ()
+    inputs, _ = mc_cycles.cycle_table(tp, mc_cycles.cycle_clock(tp, 10_000, "test"))
+    fw = ~np.asarray(inputs.rotary_wing)
+    t_ms = np.round((inputs.t_s * 1e6 - T0) / 1000)
+    assert fw.any() and t_ms[fw][0] == 100 and t_ms[fw][-1] == 190  # vehicle_type 2 at 0.1 s
+    plain = mc_topics.mc_topics(t, "px4-mc-1.16", {})  # a multicopter: no VTOL rule
+    assert not plain.vtol
