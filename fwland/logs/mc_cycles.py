@@ -42,11 +42,7 @@ from fwland.logs.mc_topics import (
     Series,
     Substitution,
 )
-
-#: After a logged auto-disarm the armed input stays armed this long (s) at most: the replay's
-#: commander reproduces the disarm, one later than this is "missed" anyway (the comparison's
-#: pair window, :data:`fwland.logs.replay_compare.PAIR_WINDOW_S`).
-AUTO_DISARM_WINDOW_S = 5.0
+from fwland.logs.topics import AUTO_DISARM_WINDOW_S
 
 
 @dataclass(frozen=True)

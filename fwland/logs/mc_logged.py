@@ -21,21 +21,10 @@ from fwland.logs.mc_topics import (
     logged_table,
     times_us,
 )
+from fwland.logs.topics import LoggedDisarm, name_disarms
 
 #: vehicle_land_detected stages compared with the replay, in order.
 STAGES = ("ground_contact", "maybe_landed", "landed", "freefall")
-
-
-@dataclass(frozen=True)
-class LoggedDisarm:
-    """A logged disarm: time (s since log start) and how (the commander's message)."""
-
-    t_s: float
-    how: str  # "landing", "preflight" or the commander's text ("other")
-
-    @property
-    def auto(self) -> bool:
-        return self.how in ("landing", "preflight")
 
 
 @dataclass(frozen=True)
@@ -89,15 +78,4 @@ def _disarms(
         return ()
     a = armed.values["armed"] > 0.5
     idx = np.flatnonzero(a[:-1] & ~a[1:]) + 1
-    out = []
-    texts = [(t, m) for t, m in messages if "Disarmed" in m]
-    for i in idx:
-        t_s = (int(armed.t_us[i]) - start_us) / 1e6
-        near = [m for t, m in texts if abs(t - t_s) <= 0.5]
-        how = near[0].split("]")[-1].strip() if near else "disarmed (no message)"
-        if near and "landing" in how.lower():
-            how = "landing"
-        elif near and "preflight" in how.lower():
-            how = "preflight"
-        out.append(LoggedDisarm(t_s, how))
-    return tuple(out)
+    return name_disarms(messages, [(int(armed.t_us[i]) - start_us) / 1e6 for i in idx])

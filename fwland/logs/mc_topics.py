@@ -26,6 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fwland.core.errors import InputFileError
+from fwland.logs.topics import Substitution
 from fwland.logs.vehicle import fixed_wing_mode
 
 FloatArray = npt.NDArray[np.float64]
@@ -79,19 +80,6 @@ class Series:
         """Mean logged rate (Hz), 0 for one sample."""
         span = float(self.t_us[-1] - self.t_us[0]) / 1e6
         return (self.t_us.size - 1) / span if span > 0 else 0.0
-
-
-@dataclass(frozen=True)
-class Substitution:
-    """A detector input the log does not hold as the firmware read it."""
-
-    input: str  # the detector input ("thrust", "descent setpoint", ...)
-    used: str  # what stands in for it ("actuator_controls_0.control[3]", "assumed 0")
-    assumed: str  # what the replay assumes
-    cost: str  # what that costs
-
-    def __str__(self) -> str:
-        return f"{self.input}: {self.used}; assumed {self.assumed}; cost: {self.cost}"
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ each input up to one logging interval late (and the cycle phase is unknown to on
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +31,7 @@ from fwland.core.profiles import DEFAULT_PROFILE, Profile, get_profile
 from fwland.detector.fast import run_grid
 from fwland.detector.inputs import DetectorInputs
 from fwland.detector.reference import run_reference
+from fwland.logs import fw_substitutions as subst
 from fwland.logs import topics, ulog
 from fwland.logs.replay_compare import (
     DEFAULT_TOLERANCE_S,
@@ -76,6 +77,7 @@ class ReplayResult:
     grid: Mapping[str, tuple[float, ...]]
     grid_rows: tuple[dict[str, Any], ...]
     notes: tuple[str, ...]
+    substitutions: tuple[topics.Substitution, ...] = ()
 
     @property
     def agrees(self) -> bool:
@@ -248,19 +250,19 @@ def replay(
     )
     params, origins, pnotes = log_params(log.meta, prof, dict(overrides or {}))
     axes = validate_grid(grid, prof.name) if grid else {}
+    log_topics, subs = _profile_topics(path, log.topics, prof, params)
+    auto_disarms = [d.t_s for d in log.reference.disarms if d.auto]
     inputs = topics.resample(
-        log.topics, prof.rate_hz, physical_airspeed_only=prof.name not in _NO_SOURCE_CHECK
+        log_topics,
+        prof.rate_hz,
+        physical_airspeed_only=prof.name not in _NO_SOURCE_CHECK,
+        auto_disarms_s=auto_disarms,
     )
-    if prof.gravity_compensated_accel and not inputs.has_attitude:
-        raise FwlandError(
-            f"{path}: {prof.name} needs the attitude (its F_acc is earth-frame, PX4 PR #28216) "
-            f"but the log has no vehicle_attitude.q; replay it with --profile px4-1.18"
-        )
     out = run_reference(inputs, params)
     trs = topics.transitions_from_series(out.t_s, out.landed, "fwland")
     logged = logged_landed_at(log.reference, inputs.t_s)
     matches = compare(log.reference, trs, tolerance_s, t0_s=float(inputs.t_s[0]))
-    matches = tuple(with_cause(m, inputs, out, params, prof, log.topics) for m in matches)
+    matches = tuple(with_cause(m, inputs, out, params, prof, log_topics) for m in matches)
     rows: tuple[dict[str, Any], ...] = ()
     if axes:
         points = grid_points(params, axes)
@@ -270,23 +272,48 @@ def replay(
             return "+".join(k for k, c in exceeded(out, inputs, point, prof).items() if c[i])
 
         rows = grid_rows(gout, axes, logged, log.reference, tolerance_s, cause)
-    notes = (*log.meta.notes, *mismatch, *pnotes, *_launch_notes(log, prof, params))
+    launch = (
+        (f"launch_waiting from {log.topics.launch.source}",)
+        if log.topics.launch is not None and _launch_matters(prof, params)
+        else ()
+    )
+    notes = (*log.meta.notes, *mismatch, *pnotes, *launch)
+    log = replace(log, topics=log_topics)  # as read (px4-main without attitude: the estimator's)
     return ReplayResult(
         log, prof, reason, params, origins, inputs, out, trs, matches, tolerance_s, logged,
-        axes, rows, notes,
+        axes, rows, notes, subs,
     )  # fmt: skip
 
 
-def _launch_notes(log: topics.LogData, prof: Profile, params: ParamSet) -> tuple[str, ...]:
-    """Say how the launch clamp (SPEC 2.2 step 2) was reconstructed, when it matters."""
-    if not prof.launch_clamp or not params.get("FW_LAUN_DETCN_ON", 0.0):
-        return ()
-    if log.topics.launch is not None:
-        return (f"launch_waiting from {log.topics.launch.source}",)
-    return (
-        "FW_LAUN_DETCN_ON = 1 but launch_detection_status is not logged: launch_waiting = 0, "
-        "the launch clamp is not reconstructed",
-    )
+def _launch_matters(prof: Profile, params: ParamSet) -> bool:
+    """The launch clamp (SPEC 2.2 step 2) is part of this replay."""
+    return prof.launch_clamp and bool(params.get("FW_LAUN_DETCN_ON", 0.0))
+
+
+def _profile_topics(
+    path: str | Path, tp: topics.LogTopics, prof: Profile, params: ParamSet
+) -> tuple[topics.LogTopics, tuple[topics.Substitution, ...]]:
+    """The topics as this profile reads them, and every substitution (the log's, then those
+    that depend on the profile: no airspeed, no gyro, px4-main without attitude, no launch
+    state): see :mod:`fwland.logs.fw_substitutions`."""
+    subs = list(tp.substitutions)
+    if tp.airspeed is None:
+        subs.append(subst.no_airspeed(prof))
+    if tp.gyro is None:
+        subs.append(subst.no_gyro(prof))
+    if prof.gravity_compensated_accel and tp.attitude is None and not tp.accel_ned:
+        if tp.lpos_accel is None:
+            raise FwlandError(
+                f"{path}: {prof.name} needs the attitude (its F_acc is earth-frame, PX4 PR "
+                f"#28216) but the log has neither vehicle_attitude.q nor the estimator's "
+                f"acceleration (vehicle_local_position ax/ay); replay it with --profile px4-1.18"
+            )
+        subs = [s for s in subs if s.input != "specific force"]  # the IMU is not read now
+        subs.append(subst.no_attitude_main(tp.lpos_accel.rate_hz))
+        tp = replace(tp, accel=tp.lpos_accel, accel_ned=True)
+    if tp.launch is None and _launch_matters(prof, params):
+        subs.append(subst.no_launch_status())
+    return tp, tuple(subs)
 
 
 def logged_landed_at(ref: topics.LogReference, t_s: npt.NDArray[np.float64]) -> Any:

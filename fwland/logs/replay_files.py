@@ -41,6 +41,7 @@ def format_report(res: ReplayResult) -> str:
         + ", ".join(f"{t.source} {t.rate_hz:.3g} Hz" for t in used)
         + f"; held at {res.profile.rate_hz:g} Hz, {res.inputs.n} cycles",
     ]
+    lines += [f"assumed:  {sub}" for sub in res.substitutions]
     lines += [f"note:     {n}" for n in res.notes]
     lines.append(
         f"transitions vs {res.log.reference.source} (tolerance {res.tolerance_s:g} s, "
@@ -71,12 +72,12 @@ def format_report(res: ReplayResult) -> str:
 def _disarm_line(res: ReplayResult) -> str:
     t = res.output.t_s
     fired = [float(t[i]) for i in np.flatnonzero(np.asarray(res.output.disarm, bool))]
-    logged = [ts for ts, armed in res.log.reference.armed_transitions if not armed]
+    logged = ", ".join(f"{d.t_s:.3f} s ({d.how})" for d in res.log.reference.disarms) or "none"
 
     def fmt(xs: Sequence[float]) -> str:
         return ", ".join(f"{x:.3f} s" for x in xs) or "none"
 
-    return f"disarm:   replay auto-disarm {fmt(fired)}; logged disarm {fmt(logged)}"
+    return f"disarm:   replay auto-disarm {fmt(fired)}; logged disarm {logged}"
 
 
 def _grid_line(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -163,6 +164,10 @@ def json_text(res: ReplayResult) -> str:
         "profile_reason": res.profile_reason,
         "rate_hz": res.profile.rate_hz,
         "params": {p.name: {"value": p.value, "origin": p.origin} for p in res.param_origins},
+        "substitutions": [
+            {"input": x.input, "used": x.used, "assumed": x.assumed, "cost": x.cost}
+            for x in res.substitutions
+        ],
         "reference": res.log.reference.source,
         "tolerance_s": res.tolerance_s,
         "agrees": res.agrees,
@@ -177,6 +182,10 @@ def json_text(res: ReplayResult) -> str:
             }
             for x in res.matches
         ],
+        "disarms": {
+            "logged": [{"t_s": d.t_s, "how": d.how} for d in res.log.reference.disarms],
+            "replay": [float(t) for t in res.output.t_s[np.asarray(res.output.disarm, bool)]],
+        },
         "topic_rates_hz": {k: round(v, 3) for k, v in sorted(m.topic_rates_hz.items())},
         "notes": list(res.notes),
     }

@@ -10,8 +10,12 @@ input, with canonical field names), the logged reference transitions
 messages) and :class:`~fwland.logs.topics.LogMeta` (firmware version, parameters, vehicle type,
 rates, notes). :func:`fwland.logs.topics.resample` turns them into detector cycles.
 
-Acceleration falls back to ``sensor_combined`` (raw, unfiltered) when ``vehicle_acceleration``
-is not logged; gyro likewise. Each fallback is recorded in ``LogMeta.notes``.
+A missing input degrades the replay instead of refusing it (docs/replay.md): acceleration falls
+back to ``sensor_combined`` (raw, unfiltered), then to the estimator's NED acceleration in
+``vehicle_local_position``; the gyro to ``sensor_combined``, then to none (0, as PX4 without
+data); the airspeed to the raw ``airspeed`` topic, then to none; the reference to the
+commander's messages. Each stand-in is a :class:`~fwland.logs.topics.Substitution`
+(:mod:`fwland.logs.fw_substitutions`) in ``LogTopics.substitutions``.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ import contextlib
 import importlib
 import io
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -28,14 +32,18 @@ import numpy as np
 
 from fwland.core.arrays import FloatArray
 from fwland.core.errors import FwlandError, InputFileError
+from fwland.logs import fw_substitutions as subst
 from fwland.logs import ulog_scan
 from fwland.logs.topics import (
+    ONE_G_M_S2,
     LogData,
     LogMeta,
     LogReference,
     LogTopics,
+    Substitution,
     Topic,
     Transition,
+    name_disarms,
     transitions_from_series,
 )
 
@@ -123,7 +131,8 @@ def read_ulog(path: str | Path, *, allow_truncated: bool = False) -> LogData:
 
     Raises :class:`InputFileError` for a missing, truncated or corrupt file (a truncated file is
     accepted with ``allow_truncated``: its readable part is used and a note says so), a vehicle
-    that is not a fixed wing, or a log without local position / acceleration / gyro.
+    that is not a fixed wing, or a log without local position velocities (nothing stands in
+    for them; every other input degrades, module docstring).
     """
     return fixed_wing_data(read_raw(path, allow_truncated=allow_truncated))
 
@@ -134,9 +143,11 @@ def fixed_wing_data(raw: RawLog) -> LogData:
     notes = list(raw.notes)
     _check_fixed_wing(p, tables, ulog.initial_parameters, notes)
     topics = _topics(p, tables, start_us, notes)
-    reference = _reference(tables, ulog, start_us, topics, notes)
+    subs = list(topics.substitutions)
+    reference = _reference(tables, raw.messages, start_us, topics, notes, subs, raw.params)
     meta = _meta(p, ulog, tables, start_us, notes)
-    return LogData(topics=topics, reference=reference, meta=meta)
+    return LogData(topics=replace(topics, substitutions=tuple(subs)), reference=reference,
+                   meta=meta)  # fmt: skip
 
 
 def _open(p: Path, allow_truncated: bool, notes: list[str]) -> Any:
@@ -215,49 +226,64 @@ def _vec(data: Mapping[str, Any], base: str) -> dict[str, FloatArray] | None:
 
 
 def _imu_topic(
-    p: Path,
-    tables: Mapping[Any, Any],
-    what: str,
-    firmware: str,
-    fallback: str,
-    start_us: int,
-    notes: list[str],
-) -> Topic:
+    tables: Mapping[Any, Any], firmware: str, fallback: str, start_us: int
+) -> Topic | None:
     """The firmware's own topic ``firmware.xyz`` if logged, else ``sensor_combined.fallback``."""
     for topic, base in ((firmware, "xyz"), ("sensor_combined", fallback)):
         data = tables.get((topic, 0))
-        vec = None if data is None else _vec(data, base)
+        vec = None if data is None or len(data["timestamp"]) == 0 else _vec(data, base)
         if data is not None and vec is not None:
-            if topic != firmware:
-                notes.append(f"{firmware} not logged: {what} from {topic}.{base} (unfiltered)")
             return Topic(f"{topic}.{base}", _t(data, start_us), vec)
-    raise InputFileError(
-        f"{p}: no {what} in the log (neither {firmware} nor sensor_combined); the detector "
-        f"needs it (SPEC 10)"
-    )
+    return None
+
+
+def _lpos_accel(tables: Mapping[Any, Any], start_us: int) -> Topic | None:
+    """The NED specific force of the estimator's acceleration: (ax, ay, az - g)."""
+    data = tables.get(("vehicle_local_position", 0))
+    if data is None or not all(k in data for k in ("ax", "ay", "az")):
+        return None
+    vals = {
+        "x": np.asarray(data["ax"], dtype=np.float64),
+        "y": np.asarray(data["ay"], dtype=np.float64),
+        "z": np.asarray(data["az"], dtype=np.float64) - ONE_G_M_S2,
+    }
+    return Topic("vehicle_local_position.ax/ay/az", _t(data, start_us), vals)
 
 
 def _topics(p: Path, tables: Mapping[Any, Any], start_us: int, notes: list[str]) -> LogTopics:
+    subs: list[Substitution] = []
     lpos = _lpos(p, tables, start_us)
-    accel = _imu_topic(
-        p, tables, "acceleration", "vehicle_acceleration", "accelerometer_m_s2", start_us, notes
-    )
-    gyro = _imu_topic(p, tables, "gyro", "vehicle_angular_velocity", "gyro_rad", start_us, notes)
-    airspeed = _airspeed(tables, start_us, notes)
-    armed = _armed(tables, start_us, notes)
+    lpos_accel = _lpos_accel(tables, start_us)
+    accel = _imu_topic(tables, "vehicle_acceleration", "accelerometer_m_s2", start_us)
+    accel_ned = False
+    if accel is not None and accel.source.startswith("sensor_combined"):
+        subs.append(subst.raw_accel())
+    elif accel is None and lpos_accel is not None:
+        accel, accel_ned = lpos_accel, True
+        subs.append(subst.lpos_accel(lpos_accel.rate_hz))
+    elif accel is None:
+        raise InputFileError(
+            f"{p}: no acceleration in the log (neither vehicle_acceleration, sensor_combined nor "
+            f"vehicle_local_position ax/ay); F_acc needs it (docs/replay.md)"
+        )
+    gyro = _imu_topic(tables, "vehicle_angular_velocity", "gyro_rad", start_us)
+    if gyro is not None and gyro.source.startswith("sensor_combined"):
+        subs.append(subst.raw_gyro())
+    airspeed = _airspeed(tables, start_us, subs)
+    armed = _armed(tables, start_us, subs)
     launch = _launch(tables, start_us)
-    attitude = _attitude(tables, start_us, notes)
+    attitude = _attitude(tables, start_us)
     return LogTopics(
-        lpos, accel, gyro, airspeed=airspeed, armed=armed, launch=launch, attitude=attitude
-    )
+        lpos, accel, gyro, airspeed=airspeed, armed=armed, launch=launch, attitude=attitude,
+        accel_ned=accel_ned, lpos_accel=lpos_accel, substitutions=tuple(subs),
+    )  # fmt: skip
 
 
-def _attitude(tables: Mapping[Any, Any], start_us: int, notes: list[str]) -> Topic | None:
+def _attitude(tables: Mapping[Any, Any], start_us: int) -> Topic | None:
     """vehicle_attitude.q[0..3] (Hamilton, body FRD -> NED), for px4-main's F_acc."""
     data = tables.get(("vehicle_attitude", 0))
     keys = [f"q[{i}]" for i in range(4)]
     if data is None or not all(k in data for k in keys):
-        notes.append("vehicle_attitude not logged: no attitude (px4-main cannot replay the log)")
         return None
     q = {f"q{i}": np.asarray(data[k], dtype=np.float64) for i, k in enumerate(keys)}
     return Topic("vehicle_attitude.q", _t(data, start_us), q)
@@ -276,7 +302,7 @@ def _lpos(p: Path, tables: Mapping[Any, Any], start_us: int) -> Topic:
     return Topic("vehicle_local_position", _t(data, start_us), vals)
 
 
-def _airspeed(tables: Mapping[Any, Any], start_us: int, notes: list[str]) -> Topic | None:
+def _airspeed(tables: Mapping[Any, Any], start_us: int, subs: list[Substitution]) -> Topic | None:
     for name in ("airspeed_validated", "airspeed"):
         data = tables.get((name, 0))
         if data is None or "true_airspeed_m_s" not in data:
@@ -288,10 +314,9 @@ def _airspeed(tables: Mapping[Any, Any], start_us: int, notes: list[str]) -> Top
                 vals["physical"] = phys.astype(np.float64)
                 break
         if name != "airspeed_validated":
-            notes.append("airspeed_validated not logged: airspeed from the raw airspeed topic")
+            subs.append(subst.raw_airspeed())
         return Topic(f"{name}.true_airspeed_m_s", _t(data, start_us), vals)
-    notes.append("no airspeed in the log: airspeed invalid every cycle (F_as reset to 0)")
-    return None
+    return None  # the substitution depends on the profile (fwland.logs.replay)
 
 
 def _launch(tables: Mapping[Any, Any], start_us: int) -> Topic | None:
@@ -304,22 +329,31 @@ def _launch(tables: Mapping[Any, Any], start_us: int) -> Topic | None:
                  {"waiting": waiting})  # fmt: skip
 
 
-def _armed(tables: Mapping[Any, Any], start_us: int, notes: list[str]) -> Topic | None:
+def _armed(tables: Mapping[Any, Any], start_us: int, subs: list[Substitution]) -> Topic | None:
     data = tables.get(("actuator_armed", 0))
     if data is not None and "armed" in data:
         return Topic("actuator_armed.armed", _t(data, start_us), {"armed": data["armed"]})
     data = tables.get(("vehicle_status", 0))
     if data is not None and "arming_state" in data:
-        notes.append("actuator_armed not logged: armed from vehicle_status.arming_state")
+        subs.append(subst.armed_from_status())
         armed = (np.asarray(data["arming_state"]) == ARMING_STATE_ARMED).astype(np.float64)
         return Topic("vehicle_status.arming_state", _t(data, start_us), {"armed": armed})
-    notes.append("no actuator_armed or vehicle_status in the log: assumed armed throughout")
+    subs.append(subst.no_armed())
     return None
 
 
 def _reference(
-    tables: Mapping[Any, Any], ulog: Any, start_us: int, topics: LogTopics, notes: list[str]
+    tables: Mapping[Any, Any],
+    messages: Sequence[tuple[float, str]],
+    start_us: int,
+    topics: LogTopics,
+    notes: list[str],
+    subs: list[Substitution],
+    params: Mapping[str, float] | None = None,
 ) -> LogReference:
+    """What PX4 decided: ``vehicle_land_detected.landed``, else the commander's messages (see
+    :func:`_commander_transitions`); the armed changes and the disarms, named by the
+    commander's "Disarmed by ..." messages (``messages``: (t_s since log start, text))."""
     armed_tr: tuple[tuple[float, bool], ...] = ()
     if topics.armed is not None:
         a = topics.armed
@@ -327,31 +361,46 @@ def _reference(
             (tr.t_s, tr.landed)
             for tr in transitions_from_series(a.t_s, a.values["armed"], a.source)
         )
+        disarms = name_disarms(messages, [t for t, armed in armed_tr if not armed])
+    else:  # no armed topic: the commander's disarm messages are all there is
+        disarms = name_disarms(messages, [t for t, m in messages if "Disarmed by" in m])
     data = tables.get(("vehicle_land_detected", 0))
-    if data is not None and "landed" in data:
+    if data is not None and "landed" in data and len(data["landed"]):
         t, landed = _t(data, start_us), np.asarray(data["landed"], dtype=np.float64)
         trs = transitions_from_series(t, landed, "vehicle_land_detected")
         return LogReference(
-            "vehicle_land_detected", bool(landed[0] > 0.5), trs, t, landed, armed_tr
+            "vehicle_land_detected", bool(landed[0] > 0.5), trs, t, landed, armed_tr, disarms
         )
-    trs = _commander_transitions(ulog, start_us)
+    disarm_land_s = float((params or {}).get("COM_DISARM_LAND", 2.0))
+    trs = _commander_transitions(messages, disarm_land_s)
     if trs:
-        notes.append("vehicle_land_detected not logged: reference from commander messages")
+        subs.append(subst.reference_from_messages())
         t = np.array([tr.t_s for tr in trs])
         landed = np.array([float(tr.landed) for tr in trs])
-        return LogReference("commander messages", not trs[0].landed, trs, t, landed, armed_tr)
+        return LogReference(
+            "commander messages", not trs[0].landed, trs, t, landed, armed_tr, disarms
+        )
     notes.append("no vehicle_land_detected and no takeoff/landing messages: nothing to compare")
-    return LogReference("none", None, (), np.empty(0), np.empty(0), armed_tr)
+    return LogReference("none", None, (), np.empty(0), np.empty(0), armed_tr, disarms)
 
 
-def _commander_transitions(ulog: Any, start_us: int) -> tuple[Transition, ...]:
-    out = []
-    for msg in ulog.logged_messages:
-        text = str(msg.message)
-        for phrase, landed in (("Takeoff detected", False), ("Landing detected", True)):
-            if phrase in text:
-                t_s = (int(msg.timestamp) - start_us) / 1e6
-                out.append(Transition(t_s, landed, "commander message"))
+def _commander_transitions(
+    messages: Sequence[tuple[float, str]], disarm_land_s: float
+) -> tuple[Transition, ...]:
+    """Landed changes from the commander's messages: "Takeoff detected" (flying), "Landing
+    detected" (landed), and "Disarmed by landing" after a takeoff with no "Landing detected"
+    since: the commander disarms once landed has held COM_DISARM_LAND (``disarm_land_s``), so
+    landed from that long before it."""
+    out: list[Transition] = []
+    for t_s, text in messages:
+        flying = bool(out) and not out[-1].landed
+        if "Takeoff detected" in text:
+            out.append(Transition(t_s, False, "commander message"))
+        elif "Landing detected" in text:
+            out.append(Transition(t_s, True, "commander message"))
+        elif "Disarmed by landing" in text and flying:
+            t_land = max(t_s - max(disarm_land_s, 0.0), out[-1].t_s)
+            out.append(Transition(t_land, True, "commander message (Disarmed by landing)"))
     return tuple(out)
 
 

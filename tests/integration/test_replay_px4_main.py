@@ -51,13 +51,25 @@ def test_px4_main_replays_the_f16_log_and_its_f_acc_at_rest_is_near_zero() -> No
     assert new.agrees and new.matches[0].diff_s == pytest.approx(old.matches[0].diff_s)
 
 
-def test_px4_main_refuses_a_log_without_vehicle_attitude(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_px4_main_without_vehicle_attitude_uses_the_estimators_acceleration(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """px4-main's F_acc is the earth-frame, gravity-compensated horizontal acceleration: without
+    the attitude, the estimator's own NED acceleration stands in (identity attitude: rotate
+    nothing), named as a substitution; without that as well the log is refused."""
     data = ulog.read_ulog(LOG)
     no_att = dataclasses.replace(data, topics=dataclasses.replace(data.topics, attitude=None))
     monkeypatch.setattr(replay.ulog, "read_ulog", lambda *a, **k: no_att)
+    res = replay.replay(LOG, profile="px4-main")
+    assert res.agrees
+    assert res.log.topics.accel.source == "vehicle_local_position.ax/ay/az"
+    assert [s.input for s in res.substitutions] == ["attitude (px4-main's earth-frame F_acc)"]
+    assert (res.inputs.q0 == 1.0).all() and res.inputs.q_received.all()
+    assert replay.replay(LOG, profile="px4-1.18").agrees  # the older profiles do not need it
+    bare = dataclasses.replace(no_att, topics=dataclasses.replace(no_att.topics, lpos_accel=None))
+    monkeypatch.setattr(replay.ulog, "read_ulog", lambda *a, **k: bare)
     with pytest.raises(FwlandError, match=r"px4-main needs the attitude.*--profile px4-1\.18"):
         replay.replay(LOG, profile="px4-main")
-    assert replay.replay(LOG, profile="px4-1.18").agrees  # the older profiles do not need it
 
 
 def meta(

@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 
 from fwland.core.errors import FwlandError, InputFileError
+from fwland.core.params import make_params
+from fwland.detector.reference import run_reference
 from fwland.logs import topics as tp
 from fwland.logs import ulog
 from tests.helpers import corrupt_copy, imported_after, real_log, recorded_sha256
@@ -92,8 +94,13 @@ def test_airspeed_nan_and_source_validity() -> None:
 
 
 def test_no_airspeed_topic_means_invalid_airspeed_every_cycle() -> None:
+    """PX4's path without a sensor: invalid (F_as reset) where the release checks validity, and
+    a never-updated zero airspeed in px4-1.8, which has no validity handling (not NaN, which
+    would poison F_as and keep the vehicle flying for good)."""
     inp = tp.resample(topics(), 100.0)
-    assert not inp.airspeed_valid.any() and np.isnan(inp.airspeed_m_s).all()
+    assert not inp.airspeed_valid.any() and (inp.airspeed_m_s == 0.0).all()
+    out = run_reference(inp, make_params("px4-1.8"))
+    assert (out.f_airspeed_m_s == 0.0).all()
 
 
 def test_armed_is_held_and_false_before_its_first_sample() -> None:
@@ -161,7 +168,10 @@ def test_real_log_metadata(real: tp.LogData) -> None:
     assert m.params["LNDFW_AIRSPD_MAX"] == 8.0 and m.params["LNDFW_VEL_Z_MAX"] == 3.0
     assert m.params["COM_DISARM_LAND"] == 2.0
     assert m.topic_rates_hz["vehicle_local_position"] == pytest.approx(10.0, rel=0.01)
-    assert any("sensor_combined" in n for n in m.notes)
+    subs = real.topics.substitutions
+    assert [(x.input, x.used.split(" ")[0]) for x in subs] == [
+        ("specific force", "sensor_combined.accelerometer_m_s2")
+    ]
 
 
 def test_real_log_reference_and_topics(real: tp.LogData) -> None:
@@ -216,31 +226,41 @@ def test_importing_ulog_and_replay_loads_neither_pyulog_nor_matplotlib() -> None
     assert imported_after(statement, ("pyulog", "matplotlib")) == []
 
 
-class _FakeMessage:
-    def __init__(self, t_us: int, text: str) -> None:
-        self.timestamp, self.message = t_us, text
-
-
-class _FakeULog:
-    def __init__(self, *messages: _FakeMessage) -> None:
-        self.logged_messages = list(messages)
-
-
 def test_commander_messages_are_the_reference_without_vehicle_land_detected() -> None:
-    fake = _FakeULog(
-        _FakeMessage(1_000_000, "[logger] started"),
-        _FakeMessage(53_488_000, "[commander] Takeoff detected"),
-        _FakeMessage(90_000_000, "Landing detected"),
+    messages = (
+        (0.0, "[logger] started"),
+        (52.488, "[commander] Takeoff detected"),
+        (89.0, "Landing detected"),
     )
     notes: list[str] = []
-    ref = ulog._reference({}, fake, 1_000_000, topics(), notes)
+    subs: list[tp.Substitution] = []
+    ref = ulog._reference({}, messages, 1_000_000, topics(), notes, subs)
     assert ref.source == "commander messages" and ref.initial_landed is True
     assert [(tr.t_s, tr.kind) for tr in ref.transitions] == [(52.488, "takeoff"), (89.0, "landing")]
-    assert "reference from commander messages" in notes[0]
-    none = ulog._reference({}, _FakeULog(), 0, topics(), notes)
+    assert [x.input for x in subs] == ["logged landed state"] and not notes
+    none = ulog._reference({}, (), 0, topics(), notes, [])
     assert (
         none.source == "none" and none.initial_landed is None and "nothing to compare" in notes[-1]
     )
+
+
+def test_disarmed_by_landing_is_a_landing_when_no_landing_message_came_before() -> None:
+    """The commander auto-disarms once landed held COM_DISARM_LAND: without a "Landing detected"
+    since the takeoff, "Disarmed by landing" means landed from COM_DISARM_LAND before it."""
+    armed = tp.Topic("armed", np.array([0.0, 95.0]), {"armed": np.array([1.0, 0.0])})
+    messages = ((52.5, "[commander] Takeoff detected"), (95.0, "[commander] Disarmed by landing"))
+    ref = ulog._reference({}, messages, 0, topics(armed=armed), [], [], {"COM_DISARM_LAND": 3.0})
+    assert [(tr.t_s, tr.kind) for tr in ref.transitions] == [(52.5, "takeoff"), (92.0, "landing")]
+    assert [(d.t_s, d.how, d.auto) for d in ref.disarms] == [(95.0, "landing", True)]
+    both = (*messages[:1], (93.0, "Landing detected"), messages[1])  # the landing message wins
+    ref = ulog._reference({}, both, 0, topics(armed=armed), [], [], {"COM_DISARM_LAND": 3.0})
+    assert [(tr.t_s, tr.kind) for tr in ref.transitions] == [(52.5, "takeoff"), (93.0, "landing")]
+    rc = ((52.5, "Takeoff detected"), (95.0, "[commander] Disarmed by RC switch"))
+    ref = ulog._reference({}, rc, 0, topics(armed=armed), [], [])
+    assert [tr.kind for tr in ref.transitions] == ["takeoff"]
+    assert [(d.how, d.auto) for d in ref.disarms] == [("Disarmed by RC switch", False)]
+    alone = ulog._reference({}, messages, 0, topics(), [], [])  # no armed topic: the message
+    assert [(d.t_s, d.how) for d in alone.disarms] == [(95.0, "landing")]
 
 
 def _table(t_us: list[int], **fields: list[float]) -> dict[str, np.ndarray]:
@@ -265,21 +285,32 @@ def test_fallback_topics_are_used_and_noted() -> None:
     }
     notes: list[str] = []
     log = ulog._topics(Path("x.ulg"), tables, 0, notes)
-    assert log.accel.source == "sensor_combined.accelerometer_m_s2"
-    assert log.gyro.source == "sensor_combined.gyro_rad"
+    assert log.accel.source == "sensor_combined.accelerometer_m_s2" and not log.accel_ned
+    assert log.gyro is not None and log.gyro.source == "sensor_combined.gyro_rad"
     assert log.armed is not None and log.armed.values["armed"].tolist() == [0.0, 1.0, 1.0]
     assert log.airspeed is not None and log.airspeed.source == "airspeed.true_airspeed_m_s"
-    joined = " | ".join(notes)
-    for phrase in (
-        "vehicle_acceleration not logged",
-        "vehicle_angular_velocity not logged",
-        "armed from vehicle_status",
-        "airspeed from the raw airspeed topic",
-    ):
-        assert phrase in joined
+    assert [x.input for x in log.substitutions] == [
+        "specific force",
+        "body rates",
+        "airspeed",
+        "armed",
+    ]
+    assert "vehicle_acceleration not logged" in log.substitutions[0].used
+    assert "vehicle_angular_velocity not logged" in log.substitutions[1].used
     del tables[("sensor_combined", 0)]
     with pytest.raises(InputFileError, match="no acceleration in the log"):
         ulog._topics(Path("x.ulg"), tables, 0, [])
+    tables[("vehicle_local_position", 0)] = _table(
+        t, vx=z, vy=z, vz=z, ax=[0.5, 0.5, 0.5], ay=[-1.0, 0.0, 1.0], az=[0.1, 0.1, 0.1]
+    )
+    ned = ulog._topics(Path("x.ulg"), tables, 0, [])
+    assert ned.accel_ned and ned.gyro is None and ned.accel.source.startswith("vehicle_local")
+    np.testing.assert_allclose(ned.accel.values["z"], 0.1 - 9.80665)  # a - g: NED specific force
+    assert ned.substitutions[0].input == "specific force"
+    assert "vehicle_local_position.ax/ay/az at 100 Hz" in ned.substitutions[0].used
+    inp = tp.resample(ned, 100.0)
+    np.testing.assert_array_equal(inp.ax_m_s2, [0.5, 0.5, 0.5])  # unrotated
+    assert (inp.wx_rad_s == 0).all() and (inp.q0 == 1).all() and inp.q_received.all()
 
 
 def test_every_bundled_log_matches_its_recorded_sha256() -> None:
