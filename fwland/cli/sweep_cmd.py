@@ -27,7 +27,7 @@ Examples:
 """
 
 
-def _progress_bar(enabled: bool) -> tuple[Any, Any]:
+def _progress_bar(enabled: bool, unit: str = "flight") -> tuple[Any, Any]:
     """(callback, closer): a tqdm bar on a terminal, nothing otherwise."""
     if not enabled:
         return None, lambda: None
@@ -37,7 +37,7 @@ def _progress_bar(enabled: bool) -> tuple[Any, Any]:
 
     def update(done: int, total: int) -> None:
         if "bar" not in bar:
-            bar["bar"] = tqdm(total=total, initial=done, unit="flight", dynamic_ncols=True)
+            bar["bar"] = tqdm(total=total, initial=done, unit=unit, dynamic_ncols=True)
         else:
             bar["bar"].update(done - bar["bar"].n)
 

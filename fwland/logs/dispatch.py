@@ -74,13 +74,15 @@ def replay_log(
     grid: Mapping[str, Sequence[float]] | None = None,
     tolerance_s: float = DEFAULT_TOLERANCE_S,
     allow_truncated: bool = False,
+    raw: ulog.RawLog | None = None,
 ) -> AnyReplay:
     """Replay the log at ``path`` with the detector PX4 ran on its vehicle (module docstring).
 
     Options as :func:`fwland.logs.replay.replay`; ``vehicle`` is ``--vehicle`` (used only when
-    the log does not say which vehicle flew it).
+    the log does not say which vehicle flew it); ``raw``: the log already parsed.
     """
-    raw = ulog.read_raw(path, allow_truncated=allow_truncated)
+    if raw is None:
+        raw = ulog.read_raw(path, allow_truncated=allow_truncated)
     kind = classify(raw.tables, raw.params, sitl=raw.sitl)
     if detector_for(kind, vehicle, profile) == "multicopter":
         if kind.kind == "unknown":
