@@ -112,6 +112,22 @@ def test_armed_is_held_and_false_before_its_first_sample() -> None:
     assert tp.resample(topics(), 100.0).armed.all()  # no arming topic: armed throughout
 
 
+def test_a_logged_auto_disarm_keeps_the_armed_input_armed_for_the_replays_commander() -> None:
+    """PX4's own auto-disarm is the commander's output: the armed input stays armed for up to
+    5 s after it (until the next logged arming), so the replay's commander can reproduce it;
+    any other disarm is an input."""
+    arm = tp.Topic("armed", np.array([0.5, 3.0, 9.0]), {"armed": np.array([1.0, 0.0, 1.0])})
+    held = tp.resample(topics(12.0, armed=arm), 100.0, auto_disarms_s=[3.0])
+    t = held.t_s
+    assert held.armed[(t >= 0.5) & (t < 8.0)].all() and not held.armed[(t >= 8.0) & (t < 9.0)].any()
+    assert held.armed[t >= 9.0].all()
+    rearmed = tp.Topic("armed", np.array([0.5, 3.0, 4.0]), {"armed": np.array([1.0, 0.0, 1.0])})
+    early = tp.resample(topics(12.0, armed=rearmed), 100.0, auto_disarms_s=[3.0])
+    assert early.armed[(t >= 0.5)].all()  # armed again at 4 s: held until then, then logged
+    plain = tp.resample(topics(12.0, armed=arm), 100.0)
+    assert not plain.armed[(t >= 3.0) & (t < 9.0)].any()
+
+
 def test_transitions_from_series() -> None:
     trs = tp.transitions_from_series(np.arange(5.0), [1, 1, 0, 0, 1], "x")
     assert [(tr.t_s, tr.kind) for tr in trs] == [(2.0, "takeoff"), (4.0, "landing")]
