@@ -70,6 +70,12 @@ TRUTH_RULE = (
     "takeoff"
 )
 
+#: Heat-map titles for logs (the sweep's name a scenario; a log's delays are against the log).
+LOG_TITLES = {
+    "landing_delay_p95_s": "p95 landing delay after the logged landing",
+    "false_landed_rate": "false-landed rate (logs)",
+    "takeoff_delay_p95_s": "p95 takeoff delay after the logged takeoff",
+}
 #: How the recommendation rule's sweep words read for logs.
 RULE_FOR_LOGS = (
     "for logs: the runs of the airframe are the logs of this detector; the approach runs the "
@@ -261,7 +267,8 @@ def _heatmaps(
         if not np.isfinite(z).any():
             continue  # e.g. no log with a landing
         z = np.where(np.isinf(z), np.nan, z)
-        head = f"{detector} logs ({len(plan.logs)} inputs): {title.split(' (')[0]}"
+        n_logs = int(np.asarray(tab["runs_n"])[0])
+        head = f"{detector}, {n_logs} logs: {LOG_TITLES.get(col, title)}"
         if col.endswith("_s"):
             head += "\nblank = missed detections (infinite)"
         path = plan.output_dir / f"{prefix}_{col}.png"
