@@ -10,8 +10,11 @@ Prints, measured in this one run:
   ``simulate`` call on one core.
 
 Each figure is the best of ``--repeat`` runs (the minimum is the least noisy estimate of cost).
+``--wind-m-s`` flies the approach in that 10 m wind with gusts of 0.3 x it and turbulence (the
+per-sample gusts and fwland's own surface-layer turbulence below 20 ft then run; the mean wind
+profile is applied inside JSBSim every physics step either way).
 
-Usage: python scripts/bench_sim.py [--airframe skywalker_x8] [--repeat 5]
+Usage: python scripts/bench_sim.py [--airframe skywalker_x8] [--repeat 5] [--wind-m-s 5]
 """
 
 from __future__ import annotations
@@ -24,10 +27,9 @@ import jsbsim
 
 from fwland.sim import simulator as sim
 from fwland.sim.airframes import get_airframe
-from fwland.sim.plans import plan_flight
+from fwland.sim.plans import PlanContext, plan_flight
 from fwland.sim.scenarios import nominal_draw
 from fwland.sim.session import Session, initialise
-from fwland.sim.world import mean_wind_ned_m_s
 
 
 def bare_run_s(airframe: str, steps: int, dt_s: float) -> float:
@@ -35,8 +37,7 @@ def bare_run_s(airframe: str, steps: int, dt_s: float) -> float:
     af = get_airframe(airframe)
     sess = Session(af, dt_s, 1)
     draw = nominal_draw(airframe, "approach")
-    wind0 = mean_wind_ned_m_s(draw.values.wind)
-    plan = plan_flight(sess, draw, 1.0 / 200.0, wind0)
+    plan = plan_flight(sess, draw, PlanContext(1.0 / 100.0, 200.0, None))
     initialise(sess, plan.init)
     sess.set("fcs/throttle-cmd-norm", 0.35)
     run = sess.fdm.run
@@ -50,9 +51,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--airframe", default="skywalker_x8")
     ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--wind-m-s", type=float, default=0.0)
     args = ap.parse_args()
     jsbsim.FGJSBBase().debug_lvl = 0
-    draw = nominal_draw(args.airframe, "approach")
+    w = args.wind_m_s
+    draw = nominal_draw(
+        args.airframe,
+        "approach",
+        wind_u10_m_s=w,
+        gust_amplitude_m_s=0.3 * w,
+        turbulence_on=w > 0,
+    )
     trace = sim.simulate(draw)  # warm-up, and the step count
     phys_hz = float(trace.meta["physics_rate_hz"])
     steps = round((trace.n - 1) * phys_hz / float(trace.meta["rate_hz"]))
@@ -65,6 +74,7 @@ def main() -> None:
         best_bare = min(best_bare, bare_run_s(args.airframe, steps, 1.0 / phys_hz))
     sim_s = float(trace.t_s[-1])
     print(f"airframe: {args.airframe}")
+    print(f"wind_u10_m_s: {w:.1f}")
     print(f"simulated_s: {sim_s:.2f}")
     print(f"jsbsim_steps: {steps}")
     print(f"physics_rate_hz: {phys_hz:.0f}")

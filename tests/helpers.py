@@ -94,7 +94,8 @@ def synthetic_trace(
     t_s: np.ndarray, tas_m_s: np.ndarray, *, key: RunKey = SYNTHETIC, **cols: Any
 ) -> Trace:
     """Level flight along north in still air at sea level: ground speed = TAS, body-x
-    specific force = dTAS/dt, alpha = beta = pitch = 0; on ground below 1 m/s."""
+    specific force = dTAS/dt, alpha = beta = pitch = 0 (the pitot flow V cos(a) cos(b) unless
+    given); on ground below 1 m/s."""
     n = t_s.size
     base: dict[str, Any] = {c: np.zeros(n) for c in FLOAT_COLUMNS}
     base.update(
@@ -111,9 +112,13 @@ def synthetic_trace(
         held=np.zeros(n, dtype=bool),
         airborne=~on_ground,
         armed=np.ones(n, dtype=bool),
+        runway_clamp=np.zeros(n, dtype=bool),
         contact_load_n=np.zeros((n, 0)),
     )
     base.update(cols)
+    if "pitot_flow_m_s" not in cols:  # the flow along body x in still air: V cos(a) cos(b)
+        a, b = np.nan_to_num(base["alpha_rad"]), np.nan_to_num(base["beta_rad"])
+        base["pitot_flow_m_s"] = base["airspeed_true_m_s"] * np.cos(a) * np.cos(b)
     return Trace(t_s=t_s, key=key, **base)
 
 

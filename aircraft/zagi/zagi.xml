@@ -250,6 +250,9 @@
     </channel>
   </flight_control>
 
+  <!-- mean wind at the CG height and the turbulence fade, every physics step (docs/world.md) -->
+  <system file="../systems/fwland_world"/>
+
   <system name="fwland contact loads">
     <!-- Normal load of each contact in N: max(0, k * compression + b * compression speed) while
          WOW, the same law FGLGear uses for a linear spring/damper (k 700 N/m, b 20 N s/m). -->

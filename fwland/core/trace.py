@@ -29,7 +29,8 @@ FLOAT_COLUMNS: tuple[str, ...] = (
     "east_m",
     "height_agl_m",  # centre of gravity above ground
     "lowest_contact_agl_m",  # lowest contact point above ground (flare reference)
-    "airspeed_true_m_s",  # true airspeed magnitude
+    "airspeed_true_m_s",  # true airspeed magnitude (at the CG)
+    "pitot_flow_m_s",  # airflow along the pitot axis at the pitot's position and height
     "alpha_rad",
     "beta_rad",
     "air_density_kg_m3",
@@ -54,8 +55,8 @@ FLOAT_COLUMNS: tuple[str, ...] = (
     "throttle_cmd",  # 0..1
 )
 
-#: 1-D boolean columns, in CSV order.
-BOOL_COLUMNS: tuple[str, ...] = ("on_ground", "held", "airborne", "armed")
+#: 1-D boolean columns, in CSV order (``runway_clamp``: PX4's runway takeoff before climb-out).
+BOOL_COLUMNS: tuple[str, ...] = ("on_ground", "held", "airborne", "armed", "runway_clamp")
 
 #: Event times (s), nan when absent.
 EVENT_NAMES: tuple[str, ...] = (
@@ -64,6 +65,25 @@ EVENT_NAMES: tuple[str, ...] = (
     "t_throw_s",
     "t_release_s",
 )
+
+
+@dataclass(frozen=True)
+class Vibration:
+    """What shakes the IMU in one run (docs/sensors.md), as RMS after PX4's 30 Hz low-pass and
+    without the content below 1 Hz (the way the real log is measured).
+
+    Motor: ``motor_m_s2 * throttle ** motor_exponent`` on each of horizontal (x/y together) and
+    vertical. Ground, while on the ground and moving (rolling or sliding):
+    ``ground_*_m_s2 * (1 - exp(-groundspeed / ground_speed_scale_m_s))``, already multiplied by
+    the surface's roughness. Gyro: ``gyro_rad_s_per_m_s2`` times the 3-axis accel RMS.
+    """
+
+    motor_m_s2: float
+    motor_exponent: float
+    ground_horizontal_m_s2: float
+    ground_vertical_m_s2: float
+    ground_speed_scale_m_s: float
+    gyro_rad_s_per_m_s2: float
 
 
 @dataclass(frozen=True)
@@ -101,7 +121,8 @@ class Trace:
     the airframe ended on the ground (SPEC 8). What the sensor stage needs to know about the
     flown scenario is typed: ``launch_detection_on`` (the vehicle flew an auto takeoff with
     FW_LAUN_DETCN_ON = 1, so PX4's launch detector held "landed" until the throw) and
-    ``airspeed_sensor_failed`` (the run's airspeed sensor is to be treated as absent). ``meta``
+    ``airspeed_sensor_failed`` (the run's airspeed sensor is to be treated as absent) and
+    ``vibration`` (the run's IMU vibration; None: none). ``meta``
     records the flight's provenance and measured facts (JSON-serialisable values only, written
     to ``events.json``); no computation reads it.
     """
@@ -112,6 +133,7 @@ class Trace:
     height_agl_m: FloatArray
     lowest_contact_agl_m: FloatArray
     airspeed_true_m_s: FloatArray
+    pitot_flow_m_s: FloatArray
     alpha_rad: FloatArray
     beta_rad: FloatArray
     air_density_kg_m3: FloatArray
@@ -138,6 +160,7 @@ class Trace:
     held: BoolArray
     airborne: BoolArray
     armed: BoolArray
+    runway_clamp: BoolArray
     contact_load_n: FloatArray
     key: RunKey
     contact_names: tuple[str, ...] = ()
@@ -148,6 +171,7 @@ class Trace:
     failed_launch: bool = False
     launch_detection_on: bool = False
     airspeed_sensor_failed: bool = False
+    vibration: Vibration | None = None
     meta: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:

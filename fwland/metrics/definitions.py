@@ -12,7 +12,9 @@ Definitions (times in s, detector cycle times ``t_s``; truth is resampled to the
 - ``landing_delay_s``: first cycle at or after ``t_touchdown_s`` with landed true, minus
   ``t_touchdown_s``; ``landing_delay_rest_s`` the same time minus ``t_rest_s`` (signed). Runs that
   start on the ground (ground_wind) use ``t_rest_s`` as the reference. ``missed_landing``: no
-  detection by ``t_rest_s + MetricSettings.missed_landing_horizon_s``. Never detected -> nan.
+  detection by ``t_rest_s + MetricSettings.missed_landing_horizon_s`` (touchdown + the horizon
+  in the rare run without a rest); a landing detected in time and later lost to wind on the
+  pitot is ``false_flying``, not a missed landing. Never detected -> nan.
 - ``disarm_delay_s``: first auto-disarm at or after the landing reference minus touchdown.
 - ``false_landed``: landed intervals that start while truly airborne (not on ground, not held).
   Duration counts only the airborne cycles of the interval. The landed state PX4 boots with
@@ -21,11 +23,13 @@ Definitions (times in s, detector cycle times ``t_s``; truth is resampled to the
   auto-disarm while airborne, or a false-landed interval at least as long as the point's
   COM_DISARM_LAND window (the disarm it would cause; 2 s when auto-disarm is off).
 - ``takeoff_delay_s``: first flying cycle at or after ``t_throw_s`` minus ``t_release_s``
-  (negative when the throw stroke itself is detected). ``missed_takeoff``: none within
+  (negative when the throw stroke itself is detected; for a runway takeoff the takeoff start
+  and the lift-off). ``missed_takeoff``: none within
   ``takeoff_horizon_s`` of release. ``premature_takeoff``: a landed -> flying transition while
   held, before the throw. ``disarm_in_hand``: an auto-disarm before release.
 - ``false_flying``: landed -> flying transitions (and flying time) while parked on the ground
-  after the landing was detected (wind on the pitot keeps the motor armed).
+  after the landing was detected (wind on the pitot keeps the motor armed); parked ends where a
+  takeoff starts (:attr:`fwland.metrics.truth.Truth.parked`).
 - ``failed_launch`` is passed through from the trace; such runs are excluded from every other
   aggregate (SPEC 8: reported as such, not as a detector error).
 """

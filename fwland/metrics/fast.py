@@ -17,7 +17,6 @@ from fwland.metrics.truth import (
     Truth,
     cycle_dt,
     disarm_windows_s,
-    flying_parked_at_end,
     grid_masks,
 )
 
@@ -137,7 +136,7 @@ def _landing_fast(
     horizon = truth.t_rest_s if math.isfinite(truth.t_rest_s) else t_ref
     d_first, d_found = _first_event(d_col[d_row >= i_ref], d_row[d_row >= i_ref], p, n)
     # false flying: parked time after detection that is not landed; landed -> flying edges
-    parked = truth.on_ground & ~truth.held
+    parked = truth.parked
     cum_pk = _prefix(parked * dt)
     det_col = det[iv.col]
     landed_pk = np.maximum(
@@ -150,9 +149,7 @@ def _landing_fast(
     return {
         "landing_delay_s": np.where(found, t_det - truth.t_touchdown_s, np.nan),
         "landing_delay_rest_s": np.where(found, t_det - truth.t_rest_s, np.nan),
-        "missed_landing": ~found
-        | (t_det > horizon + settings.missed_landing_horizon_s)
-        | flying_parked_at_end(landed_last, truth),
+        "missed_landing": ~found | (t_det > horizon + settings.missed_landing_horizon_s),
         "disarm_delay_s": np.where(
             d_found, t[np.minimum(d_first, n - 1)] - truth.t_touchdown_s, np.nan
         ),

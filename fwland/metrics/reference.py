@@ -16,7 +16,6 @@ from fwland.metrics.truth import (
     Truth,
     cycle_dt,
     disarm_windows_s,
-    flying_parked_at_end,
     grid_masks,
 )
 
@@ -91,7 +90,6 @@ def _landing(
     t_det = np.where(found, t[np.minimum(idx, t.size - 1)], np.inf)
     horizon = truth.t_rest_s if math.isfinite(truth.t_rest_s) else t_ref
     missed = ~found | (t_det > horizon + settings.missed_landing_horizon_s)
-    missed |= flying_parked_at_end(landed, truth)
     didx, dfound = _first_at_or_after(disarm, i_ref)
     return {
         "landing_delay_s": _time_of(t, idx, found, truth.t_touchdown_s),
@@ -107,7 +105,7 @@ def _false_flying(
 ) -> tuple[IntArray, FloatArray]:
     """Flying detections while parked on the ground after the landing was detected."""
     rows = np.arange(landed.shape[0])[:, None]
-    parked = (truth.on_ground & ~truth.held)[:, None] & (rows >= i_detect[None, :])
+    parked = truth.parked[:, None] & (rows >= i_detect[None, :])
     flying = ~landed & parked
     edges = np.zeros_like(landed)
     edges[1:] = landed[:-1] & ~landed[1:]

@@ -39,6 +39,15 @@ class Truth:
             return self.t_rest_s if math.isfinite(self.t_rest_s) else float(self.t_s[0])
         return math.nan
 
+    @property
+    def parked(self) -> BoolArray:
+        """On the ground and not in the hand, before any takeoff starts (a runway takeoff's
+        ground roll and a failed launch's wreck are not "parked")."""
+        out = self.on_ground & ~self.held
+        if math.isfinite(self.t_throw_s):
+            out = out & (self.t_s < self.t_throw_s)
+        return np.asarray(out, dtype=bool)
+
     def flags(self) -> dict[str, Any]:
         """Run-level subsets (:data:`RUN_FLAGS`); failed launches belong to none of them."""
         ok = not self.failed_launch
@@ -74,13 +83,6 @@ def cycle_dt(t_s: FloatArray) -> FloatArray:
         return np.zeros_like(t_s)
     d = np.diff(t_s)
     return np.append(d, np.median(d))
-
-
-def flying_parked_at_end(landed: BoolArray, truth: Truth) -> BoolArray:
-    """Parked on the ground at the end of the run but not landed (the motor stays armed)."""
-    last = np.asarray(landed)[-1] if np.ndim(landed) == 2 else np.asarray(landed)
-    parked = bool(truth.on_ground[-1]) and not bool(truth.held[-1])
-    return parked & ~last
 
 
 def grid_masks(truth: Truth, grid: GridLike) -> tuple[BoolArray, BoolArray]:

@@ -11,10 +11,18 @@ import numpy as np
 
 from fwland.core import seeding
 from fwland.core.errors import FwlandError
-from fwland.core.trace import Trace
+from fwland.core.trace import RunKey, Trace
 
 #: Seeded stream names, one per independent noise source.
-STREAMS: tuple[str, ...] = ("pitot", "pitot_offset", "imu_accel", "imu_gyro", "velocity", "faults")
+STREAMS: tuple[str, ...] = (
+    "pitot",
+    "pitot_offset",
+    "imu_accel",
+    "imu_gyro",
+    "vibration",
+    "velocity",
+    "faults",
+)
 
 AIRSPEED_SENSORS: tuple[str, ...] = ("ms4525", "sdp33", "ideal")
 FAULTS: tuple[str, ...] = ("ok", "no_sensor", "blocked", "dropout", "offset")
@@ -115,8 +123,14 @@ class SensorConfig:
 
 def stream(seed: int, trace: Trace, name: str) -> np.random.Generator:
     """The random stream ``name`` (one of :data:`STREAMS`) of the run of ``trace``."""
+    return key_stream(seed, trace.key, name)
+
+
+def key_stream(seed: int, key: RunKey, name: str) -> np.random.Generator:
+    """The random stream ``name`` (one of :data:`STREAMS`) of the run ``key`` (the simulator's
+    online IMU draws the same numbers as the sensor stage)."""
     assert name in STREAMS, name
-    return seeding.rng(seed, *trace.key.stream_keys, name)
+    return seeding.rng(seed, *key.stream_keys, name)
 
 
 def _airborne_span(trace: Trace) -> tuple[float, float]:

@@ -8,10 +8,15 @@ cycle.
 - Cycles at ``t0 + k / rate_hz`` over the trace; the local position arrives every cycle
   (``lpos_age_s`` 0).
 - ``armed`` is the scenario's. ``launch_waiting`` comes from
-  :func:`fwland.detector.launch.launch_waiting` (SPEC 4: norm of the trace's kinematic NED
-  acceleration, active while armed) when ``trace.launch_detection_on`` (an auto takeoff with
-  FW_LAUN_DETCN_ON = 1, whatever ``params`` says: the flown scenario decides) and the profile
-  has the launch clamp. ``runway_clamp`` is False.
+  :func:`fwland.detector.launch.launch_waiting` when ``trace.launch_detection_on`` (an auto
+  takeoff with FW_LAUN_DETCN_ON = 1, whatever ``params`` says: the flown scenario decides) and
+  the profile has the launch clamp. Its input is what PX4's launch detector reads: the norm of
+  the estimator's kinematic acceleration (:func:`estimator_accel_norm`: the noisy, vibrating,
+  low-passed IMU rotated to NED plus gravity), at the fixed-wing mode manager's 50 Hz
+  (:data:`LAUNCH_DETECTION_RATE_HZ`), held at the detector cycles. The simulator's vehicle runs
+  the same detector on the same numbers (:class:`fwland.sensing.sensors.OnlineImu`) to start
+  its motor. ``runway_clamp`` is the trace's (PX4's runway takeoff before climb-out) where the
+  profile has the clamp.
 - ``trace.airspeed_sensor_failed`` (loiter draws) forces the ``no_sensor`` fault.
 """
 
@@ -43,10 +48,15 @@ from fwland.sensing.estimation import (
 from fwland.sensing.sensors import (
     G_M_S2,
     ImuSamples,
+    estimator_accel_norm,
     simulate_imu,
     simulate_pitot,
     simulate_velocity,
 )
+
+#: PX4 runs launch detection in the fixed-wing mode manager, whose local-position subscription is
+#: limited to 50 Hz (``_local_pos_sub.set_interval_ms(20)``, FixedWingModeManager.cpp @69f9b205).
+LAUNCH_DETECTION_RATE_HZ = 50.0
 
 
 def effective_sensor(trace: Trace, sensor: SensorConfig) -> SensorConfig:
@@ -113,22 +123,33 @@ def airspeed_signals(trace: Trace, sensor: SensorConfig, *, seed: int) -> Airspe
     )
 
 
+def launch_cycle_stride(rate_hz: float) -> int:
+    """Every how many detector cycles the launch detector runs (50 Hz or the cycle rate)."""
+    return max(1, round(rate_hz / LAUNCH_DETECTION_RATE_HZ))
+
+
 def _launch_waiting(
     trace: Trace,
+    imu: ImuSamples,
     t_s: FloatArray,
     armed: npt.NDArray[np.bool_],
     profile: str,
     params: ParamSet | None,
 ) -> npt.NDArray[np.bool_]:
-    if not (trace.launch_detection_on and get_profile(profile).launch_clamp):
+    prof = get_profile(profile)
+    if not (trace.launch_detection_on and prof.launch_clamp):
         return np.zeros(t_s.size, dtype=bool)
     # The flown scenario decides FW_LAUN_DETCN_ON; the other FW_LAUN_* come from ``params``.
     ps = (params if params is not None else make_params(profile)).with_values(
         {"FW_LAUN_DETCN_ON": 1.0}
     )
-    acc = np.sqrt(trace.a_north_m_s2**2 + trace.a_east_m_s2**2 + trace.a_down_m_s2**2)
-    acc_c = hold(trace.t_s, acc, t_s, 0.0, tolerance_s=CLOCK_TOLERANCE_S).astype(np.float64)
-    return np.asarray(launch_waiting(t_s, acc_c, armed, ps), dtype=bool)
+    stride = launch_cycle_stride(prof.rate_hz)
+    t_l = t_s[::stride]
+    acc = estimator_accel_norm(trace, imu)
+    acc_l = hold(trace.t_s, acc, t_l, 0.0, tolerance_s=CLOCK_TOLERANCE_S).astype(np.float64)
+    waiting_l = launch_waiting(t_l, acc_l, armed[::stride], ps)
+    held = hold(t_l, waiting_l, t_s, False, tolerance_s=CLOCK_TOLERANCE_S)
+    return np.asarray(held, dtype=bool) & armed
 
 
 def build_detector_inputs(
@@ -166,7 +187,8 @@ def build_detector_inputs(
         "wx_rad_s": imu.p_rad_s[idx],
         "wy_rad_s": imu.q_rad_s[idx],
         "wz_rad_s": imu.r_rad_s[idx],
-        "launch_waiting": _launch_waiting(trace, t, armed, profile, params),
-        "runway_clamp": np.zeros(t.size, dtype=bool),
+        "launch_waiting": _launch_waiting(trace, imu, t, armed, profile, params),
+        "runway_clamp": np.asarray(trace.runway_clamp[idx], dtype=bool)
+        & get_profile(profile).launch_clamp,
     }
     return DetectorInputs.from_columns(cols)

@@ -9,12 +9,13 @@ stream exactly like a non-zero one.
 Models (ours, stated):
 
 - Pitot: the differential pressure is the dynamic pressure of the airflow component along the
-  pitot axis (body x), ``u = V cos(alpha) cos(beta)``, with the sign kept for reverse flow:
-  ``dp = 0.5 * rho * u * |u|``. (For forward flow this is ``0.5 rho (V cos a cos b)^2``; flow from
-  behind, e.g. tailwind on a parked plane, reads negative, which PX4 passes through as a negative
-  airspeed, SPEC 5.1.) Then per-run offset (the residual after PX4's calibration), white noise
-  per sample, quantisation to the sensor's count and clipping to its range, at the sensor's
-  sample rate. Truth is linearly interpolated onto the sample times.
+  pitot axis (body x) at the pitot, ``u`` = the trace's ``pitot_flow_m_s`` (the simulator uses
+  the wind at the pitot's own height: a parked pitot 0.1 m above the grass sees a fraction of the
+  10 m wind, docs/world.md), with the sign kept for reverse flow: ``dp = 0.5 * rho * u * |u|``.
+  (Flow from behind, e.g. tailwind on a parked plane, reads negative, which PX4 passes through
+  as a negative airspeed, docs/sensors.md.) Then per-run offset (the residual after PX4's
+  calibration), white noise per sample, quantisation to the sensor's count and clipping to
+  its range, at the sensor's sample rate. Truth is linearly interpolated onto the sample times.
 - ``ms4525`` samples at 200 Hz with 4.6 Pa raw noise (SPEC 5.2), so a 50 ms PX4 window averages
   10 samples to 1.46 Pa, close to the 1.4 Pa "filtered" figure of SPEC 5.2 (sigma_IAS 1.37 m/s
   vs SPEC's 1.35 m/s). ``sdp33`` (20 counts/Pa) samples at 100 Hz with 0.2 Pa raw noise
@@ -24,9 +25,12 @@ Models (ours, stated):
   leaking to static; ``inf`` = frozen; offset and noise remain and the sensor stays "valid");
   ``dropout`` (no samples for ``fault_duration_s``; the estimators flag invalid after 1 s);
   ``offset`` (an extra uncalibrated offset of ``fault_offset_pa`` for the whole run).
-- IMU: body specific force + per-run residual bias + white noise per trace sample, then PX4's
-  2nd-order Butterworth low-pass at 30 Hz (IMU_ACCEL_CUTOFF, SPEC 6), initialised at steady
-  state on the first sample. Gyro: truth + per-run bias + white noise (not filtered).
+- IMU: body specific force + per-run residual bias + white noise per trace sample + vibration
+  (motor and ground roughness, :mod:`fwland.sensing.vibration`), then PX4's 2nd-order
+  Butterworth low-pass at 30 Hz (IMU_ACCEL_CUTOFF), initialised at steady state on the first
+  sample. Gyro: truth + per-run bias + white noise + vibration (not filtered). The same draws
+  feed :class:`OnlineImu`, the simulator's sample-by-sample copy for the vehicle's own launch
+  detector.
 - Velocity estimate: truth + per-axis first-order Gauss-Markov error (std
   ``velocity_noise_m_s``, correlation time ``velocity_noise_tau_s``, SPEC 6 "GNSS-grade");
   GNSS loss flags horizontal velocity invalid for its duration (values keep their noise; the
@@ -37,17 +41,22 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from fwland.core.arrays import BoolArray, FloatArray
-from fwland.core.trace import Trace
-from fwland.sensing.config import SensorConfig, fault_times, stream
+from fwland.core.trace import RunKey, Trace, Vibration
+from fwland.sensing.config import SensorConfig, fault_times, key_stream, stream
+from fwland.sensing.vibration import prefilter_gain, vibration_rms_m_s2, vibration_rms_sample_m_s2
 
 #: Standard gravity (m/s^2).
 G_M_S2 = 9.80665
-#: PX4 IMU_ACCEL_CUTOFF default, Hz (SPEC 6).
+#: PX4 parameter IMU_ACCEL_CUTOFF, default 30 Hz (docs/sensors.md).
 IMU_ACCEL_CUTOFF_HZ = 30.0
+SQRT_HALF = math.sqrt(0.5)
+SQRT_3 = math.sqrt(3.0)
 
 
 @dataclass(frozen=True)
@@ -61,10 +70,10 @@ class PitotSamples:
 
 
 def pitot_axis_airspeed(trace: Trace) -> FloatArray:
-    """Airflow along the pitot (body x) axis, ``V cos(alpha) cos(beta)`` (m/s), shape (n,)."""
-    a = np.nan_to_num(trace.alpha_rad)
-    b = np.nan_to_num(trace.beta_rad)
-    return np.asarray(trace.airspeed_true_m_s * np.cos(a) * np.cos(b), dtype=np.float64)
+    """Airflow along the pitot axis at the pitot (m/s), shape (n,): the trace's
+    ``pitot_flow_m_s`` (the simulator applies the wind at the pitot's own height and position,
+    docs/world.md); NaN entries read as 0."""
+    return np.asarray(np.nan_to_num(trace.pitot_flow_m_s), dtype=np.float64)
 
 
 def simulate_pitot(trace: Trace, sensor: SensorConfig, *, seed: int) -> PitotSamples:
@@ -127,26 +136,164 @@ class ImuSamples:
     r_rad_s: FloatArray
 
 
+@dataclass(frozen=True)
+class ImuDraws:
+    """The IMU's random numbers of one run: per-run biases (3,) and per-sample standard normals
+    ``(n, 3)`` (accel noise, gyro noise) and ``(n, 6)`` (vibration: accel x y z, gyro x y z).
+    Sample ``i`` always gets the same numbers whatever ``n`` (row-major draws), so the
+    simulator's online IMU and the sensor stage agree."""
+
+    accel_bias_m_s2: FloatArray
+    accel_white: FloatArray
+    gyro_bias_rad_s: FloatArray
+    gyro_white: FloatArray
+    vibration_white: FloatArray
+
+
+def imu_draws(seed: int, key: RunKey, n: int, sensor: SensorConfig) -> ImuDraws:
+    """The IMU's draws from the run's streams ``imu_accel``, ``imu_gyro`` and ``vibration``."""
+    ga = key_stream(seed, key, "imu_accel")
+    a_bias = sensor.accel_bias_m_s2 * ga.standard_normal(3)
+    a_white = ga.standard_normal((n, 3))
+    gg = key_stream(seed, key, "imu_gyro")
+    w_bias = sensor.gyro_bias_rad_s * gg.standard_normal(3)
+    w_white = gg.standard_normal((n, 3))
+    vib = key_stream(seed, key, "vibration").standard_normal((n, 6))
+    return ImuDraws(a_bias, a_white, w_bias, w_white, vib)
+
+
+def vibration_sd(
+    vib: Vibration | None, fs_hz: float, h_rms: FloatArray, v_rms: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Per-sample standard deviations of the white vibration inputs: horizontal per axis and
+    vertical before the low-pass (so that the RMS after it is ``h_rms``, ``v_rms``), gyro per
+    axis (the gyro is not low-passed)."""
+    gain = prefilter_gain(butterworth2_impulse(IMU_ACCEL_CUTOFF_HZ, fs_hz))
+    ratio = 0.0 if vib is None else vib.gyro_rad_s_per_m_s2
+    sd_h = h_rms * (gain * SQRT_HALF)
+    sd_v = v_rms * gain
+    sd_w = np.sqrt(h_rms * h_rms + v_rms * v_rms) * (ratio / SQRT_3)
+    return sd_h, sd_v, sd_w
+
+
 def simulate_imu(trace: Trace, sensor: SensorConfig, *, seed: int) -> ImuSamples:
-    """IMU specific force (bias, noise, 30 Hz low-pass) and gyro (bias, noise)."""
+    """IMU specific force (bias, noise, vibration, 30 Hz low-pass) and gyro (bias, noise,
+    vibration); the vibration follows ``trace.vibration`` (:mod:`fwland.sensing.vibration`)."""
     n = trace.n
     fs_hz = 1.0 / trace.dt_s if n > 1 else 100.0
-    ga = stream(seed, trace, "imu_accel")
-    a_bias = sensor.accel_bias_m_s2 * ga.standard_normal(3)
-    a_noise = sensor.accel_noise_m_s2 * ga.standard_normal((3, n))
-    gg = stream(seed, trace, "imu_gyro")
-    w_bias = sensor.gyro_bias_rad_s * gg.standard_normal(3)
-    w_noise = sensor.gyro_noise_rad_s * gg.standard_normal((3, n))
+    d = imu_draws(seed, trace.key, n, sensor)
+    a_noise = sensor.accel_noise_m_s2 * d.accel_white
+    w_noise = sensor.gyro_noise_rad_s * d.gyro_white
+    h_rms, v_rms = vibration_rms_m_s2(
+        trace.vibration, trace.throttle_cmd, trace.groundspeed_m_s, trace.on_ground
+    )
+    sd_h, sd_v, sd_w = vibration_sd(trace.vibration, fs_hz, h_rms, v_rms)
+    vw = d.vibration_white
     h = butterworth2_impulse(IMU_ACCEL_CUTOFF_HZ, fs_hz)
     f = [
-        fir_steady(np.asarray(c) + a_bias[i] + a_noise[i], h)
-        for i, c in enumerate((trace.f_x_m_s2, trace.f_y_m_s2, trace.f_z_m_s2))
+        fir_steady(np.asarray(c) + d.accel_bias_m_s2[i] + a_noise[:, i] + sd * vw[:, i], h)
+        for i, (c, sd) in enumerate(
+            ((trace.f_x_m_s2, sd_h), (trace.f_y_m_s2, sd_h), (trace.f_z_m_s2, sd_v))
+        )
     ]
     w = [
-        np.asarray(c) + w_bias[i] + w_noise[i]
+        np.asarray(c) + d.gyro_bias_rad_s[i] + w_noise[:, i] + sd_w * vw[:, 3 + i]
         for i, c in enumerate((trace.p_rad_s, trace.q_rad_s, trace.r_rad_s))
     ]
     return ImuSamples(np.asarray(trace.t_s), f[0], f[1], f[2], w[0], w[1], w[2])
+
+
+def body_to_ned(
+    x: npt.ArrayLike,
+    y: npt.ArrayLike,
+    z: npt.ArrayLike,
+    phi: npt.ArrayLike,
+    theta: npt.ArrayLike,
+    psi: npt.ArrayLike,
+) -> tuple[Any, Any, Any]:
+    """Rotate body FRD vectors to NED with 3-2-1 Euler angles (arrays or scalars)."""
+    cf, sf, ct, st, cp, sp = (
+        np.cos(phi),
+        np.sin(phi),
+        np.cos(theta),
+        np.sin(theta),
+        np.cos(psi),
+        np.sin(psi),
+    )
+    n = ct * cp * x + (sf * st * cp - cf * sp) * y + (cf * st * cp + sf * sp) * z
+    e = ct * sp * x + (sf * st * sp + cf * cp) * y + (cf * st * sp - sf * cp) * z
+    d = -st * x + sf * ct * y + cf * ct * z
+    return n, e, d
+
+
+def kinematic_accel_norm(f_xyz: tuple[Any, Any, Any], phi: Any, theta: Any, psi: Any) -> Any:
+    """Norm of the kinematic acceleration ``R_nb f + (0, 0, g)`` (m/s^2), arrays or scalars."""
+    n, e, d = body_to_ned(*f_xyz, phi, theta, psi)
+    d = d + G_M_S2
+    return np.sqrt(n * n + e * e + d * d)
+
+
+def estimator_accel_norm(trace: Trace, imu: ImuSamples) -> FloatArray:
+    """What PX4's launch detector reads: the norm of the estimator's kinematic acceleration,
+    modelled as the IMU's specific force (noise, bias, vibration, low-pass) rotated to NED with
+    the true attitude, plus gravity (EKF2 derives it from the delta velocities; the model's
+    low-pass slightly under-counts high-frequency vibration there)."""
+    f = (imu.f_x_m_s2, imu.f_y_m_s2, imu.f_z_m_s2)
+    out = kinematic_accel_norm(f, trace.roll_rad, trace.pitch_rad, trace.yaw_rad)
+    return np.asarray(out, dtype=np.float64)
+
+
+class OnlineImu:
+    """The IMU's filtered specific force one sample at a time, as :func:`simulate_imu` computes
+    it for the whole trace (same draws, same vibration model, the same FIR form of the 30 Hz
+    low-pass; equal up to the summation order of the filter).
+
+    The simulator feeds it the true specific force, throttle, ground speed and contact of each
+    recorded sample, so that the vehicle's own launch detector sees what PX4 would see.
+    """
+
+    def __init__(
+        self,
+        seed: int,
+        key: RunKey,
+        n: int,
+        sensor: SensorConfig,
+        vib: Vibration | None,
+        fs_hz: float,
+    ) -> None:
+        d = imu_draws(seed, key, n, sensor)
+        self.bias = d.accel_bias_m_s2.tolist()
+        self.noise = (sensor.accel_noise_m_s2 * d.accel_white).tolist()
+        self.vib_white = d.vibration_white[:, :3].tolist()
+        self.vib = vib
+        h = butterworth2_impulse(IMU_ACCEL_CUTOFF_HZ, fs_hz)
+        self.gain = prefilter_gain(h)
+        self.h = h[::-1].copy()
+        self.inputs: list[list[float]] = []
+
+    def push(
+        self, f_xyz: tuple[float, float, float], throttle: float, gs: float, on_ground: bool
+    ) -> None:
+        """Add the next sample's true specific force (body FRD, m/s^2) and vibration inputs."""
+        i = len(self.inputs)
+        h_rms, v_rms = vibration_rms_sample_m_s2(self.vib, throttle, gs, on_ground)
+        sd = (h_rms * (self.gain * SQRT_HALF), h_rms * (self.gain * SQRT_HALF), v_rms * self.gain)
+        self.inputs.append(
+            [
+                f_xyz[k] + self.bias[k] + self.noise[i][k] + sd[k] * self.vib_white[i][k]
+                for k in range(3)
+            ]
+        )
+
+    def filtered(self) -> tuple[float, float, float]:
+        """The low-passed specific force at the newest sample (steady state before the first)."""
+        L = self.h.size
+        rows = self.inputs[-L:]
+        if len(rows) < L:
+            rows = [self.inputs[0]] * (L - len(rows)) + rows
+        x = np.asarray(rows)
+        y = self.h @ x
+        return float(y[0]), float(y[1]), float(y[2])
 
 
 def butterworth2_impulse(cutoff_hz: float, fs_hz: float) -> FloatArray:

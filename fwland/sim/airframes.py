@@ -39,12 +39,14 @@ JSBSim interface shared by all three models (property names C writes/reads):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
 
 from fwland.core.errors import FwlandError
+from fwland.core.trace import Vibration
 
 #: Environment variable that overrides :func:`aircraft_dir`.
 AIRCRAFT_DIR_ENV = "FWLAND_AIRCRAFT_DIR"
@@ -68,7 +70,26 @@ class LinearAero:
 
 
 HAND_SCENARIOS: tuple[str, ...] = ("approach", "hand_launch", "loiter", "ground_wind")
-RUNWAY_SCENARIOS: tuple[str, ...] = ("approach", "loiter", "ground_wind")
+RUNWAY_SCENARIOS: tuple[str, ...] = ("approach", "runway_takeoff", "loiter", "ground_wind")
+
+#: IMU vibration measured in the bundled real log ``tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg``
+#: (RC F-16 on wheels, PX4 v1.11.3; ``fwland.study.calibration`` measures it and
+#: ``tests/integration/test_calibration.py`` checks these numbers against the log): the motor's
+#: share from standing with the motor at 14 % throttle and from the flight above 5 Hz, the ground's
+#: from the taxi and the takeoff roll (its surface, a grass strip or rough runway, is taken as the
+#: reference roughness 1, see ``SURFACE_ROUGHNESS``).
+F16_LOG_VIBRATION = Vibration(
+    motor_m_s2=0.53,
+    motor_exponent=0.72,
+    ground_horizontal_m_s2=3.0,
+    ground_vertical_m_s2=7.0,
+    ground_speed_scale_m_s=1.5,
+    gyro_rad_s_per_m_s2=0.08,
+)
+#: Assumption for the open pusher propellers on the two foam flying wings (no log of either):
+#: twice the F-16's (a ducted fan) motor vibration; the belly slide is shaken like the F-16's
+#: wheels on the same ground.
+FOAM_PUSHER_VIBRATION = dataclasses.replace(F16_LOG_VIBRATION, motor_m_s2=1.06)
 
 
 @dataclass(frozen=True)
@@ -81,7 +102,9 @@ class Airframe:
     ``max_touchdown_pitch_deg`` is the pitch above which the tail contact strikes first;
     ``sliding_mu_model`` is the sliding coefficient written in the XML (the per-run factor is
     ``mu_drawn / sliding_mu_model``); ``physics_dt_s`` is the recommended JSBSim step; ``aero``
-    the model's linear aerodynamics.
+    the model's linear aerodynamics. ``pitot_position_m`` is the pitot's tip relative to the CG
+    (body FRD, m) and ``pitot_height_m`` its height above the ground when parked (measured on
+    the model); ``vibration`` the IMU vibration at the reference roughness (docs/sensors.md).
     """
 
     name: str
@@ -116,6 +139,9 @@ class Airframe:
     static_mu_model: float
     physics_dt_s: float
     aero: LinearAero
+    pitot_position_m: tuple[float, float, float]
+    pitot_height_m: float
+    vibration: Vibration
 
     @property
     def max_deflection_rad(self) -> float:
@@ -190,6 +216,10 @@ AIRFRAMES: dict[str, Airframe] = {
         static_mu_model=0.5,
         physics_dt_s=1.0 / 400.0,
         aero=LinearAero(cl0=0.0867, cla=4.020, clde=0.2781, cm0=0.02275, cma=-0.4629, cmde=-0.2292),
+        # assumed: pitot at the nose tip, just above the belly (photos of X8 builds; no data)
+        pitot_position_m=(0.32, 0.0, -0.035),
+        pitot_height_m=0.10,
+        vibration=FOAM_PUSHER_VIBRATION,
     ),
     "zagi": Airframe(
         name="zagi",
@@ -231,6 +261,10 @@ AIRFRAMES: dict[str, Airframe] = {
             cma=-0.5675,
             cmde=-0.3254,
         ),
+        # assumed: pitot on a short mast at the nose of the thin foam wing (no data)
+        pitot_position_m=(0.24, 0.0, -0.06),
+        pitot_height_m=0.10,
+        vibration=FOAM_PUSHER_VIBRATION,
     ),
     "aerosonde": Airframe(
         name="aerosonde",
@@ -265,6 +299,10 @@ AIRFRAMES: dict[str, Airframe] = {
         static_mu_model=0.8,
         physics_dt_s=1.0 / 400.0,
         aero=LinearAero(cl0=0.23, cla=5.61, clde=0.13, cm0=0.0135, cma=-2.74, cmde=-0.99),
+        # assumed: pitot at the nose above the added tricycle gear (the real aircraft has none)
+        pitot_position_m=(0.55, 0.0, -0.05),
+        pitot_height_m=0.32,
+        vibration=F16_LOG_VIBRATION,
     ),
 }
 

@@ -1,9 +1,10 @@
-"""The Monte Carlo draw of one run, typed: one frozen dataclass per scenario family (SPEC 7).
+"""The Monte Carlo draw of one run, typed: one frozen dataclass per scenario family
+(docs/scenarios.md).
 
 A :class:`ScenarioDraw` is the run's :class:`~fwland.core.trace.RunKey` plus the family's drawn
 values (:class:`ApproachDraw`, :class:`HandLaunchDraw`, :class:`LoiterDraw`,
-:class:`GroundWindDraw`), each made of the shared :class:`Wind` and :class:`Surface` and the
-family's own fields. SI, unit in every name. How the values are drawn is
+:class:`GroundWindDraw`, :class:`RunwayTakeoffDraw`), each made of the shared :class:`Wind` and
+:class:`Surface` and the family's own fields. SI, unit in every name. How the values are drawn is
 :mod:`fwland.sim.scenarios`.
 
 Reports and ``events.json`` see a draw flat, one value per name (:func:`flat_values`): the
@@ -28,9 +29,13 @@ Value = float | str | bool
 
 @dataclass(frozen=True)
 class Wind:
-    """Mean wind (speed, from-direction), 1-cosine gusts along it, and turbulence on/off."""
+    """Mean wind at the 10 m reference height (``wind_u10_m_s``, from ``wind_from_deg``),
+    1-cosine gusts along it (at 10 m) and turbulence on/off; below 10 m the mean follows the
+    log law of the surface's roughness (docs/world.md). ``wind_at_pitot_m_s`` is derived: the
+    mean wind at the airframe's pitot when parked."""
 
-    wind_speed_m_s: float
+    wind_u10_m_s: float
+    wind_at_pitot_m_s: float
     wind_from_deg: float
     gust_amplitude_m_s: float
     gust_period_s: float
@@ -39,9 +44,11 @@ class Wind:
 
 @dataclass(frozen=True)
 class Surface:
-    """The ground: surface name and friction (SPEC 12.4); ``mu_rolling`` nan without wheels."""
+    """The ground: surface name, roughness length ``z0_m`` of the wind profile and friction
+    (docs/world.md); ``mu_rolling`` nan without wheels."""
 
     surface: str
+    z0_m: float
     mu_static: float
     mu_sliding: float
     mu_rolling: float
@@ -62,10 +69,13 @@ class ApproachDraw:
 
 @dataclass(frozen=True)
 class HandLaunchDraw:
-    """Held, thrown along the body for ``throw_duration_s`` at ``throw_accel_m_s2``, climb.
+    """Held, thrown along the body with a half-sine stroke of ``throw_duration_s`` and peak
+    ``throw_peak_m_s2``, released, climb (docs/scenarios.md).
 
     ``launch_detection_on`` is FW_LAUN_DETCN_ON of the flown vehicle and ``motor_delay_s`` its
-    FW_LAUN_MOT_DEL; ``throw_accel_m_s2`` follows from the target release airspeed
+    FW_LAUN_MOT_DEL; ``motor_in_hand_s`` is how long the motor runs at full throttle in the hand
+    before the throw (0 with launch detection on: PX4 keeps it stopped until the launch is
+    detected). ``throw_peak_m_s2`` follows from the target release airspeed
     (``release_speed_factor`` x stall) unless an override sets it.
     """
 
@@ -78,19 +88,22 @@ class HandLaunchDraw:
     release_speed_factor: float
     launch_detection_on: bool
     motor_delay_s: float
+    motor_in_hand_s: float
     flight_time_s: float
     surface: Surface
-    throw_accel_m_s2: float
+    throw_peak_m_s2: float
 
 
 @dataclass(frozen=True)
 class LoiterDraw:
-    """Slow flight, a strong headwind or a descent; ``airspeed_sensor_failed`` is for the
-    sensor stage (the flight itself does not use it)."""
+    """A slow orbit near stall, a straight leg into a strong headwind, or a descending orbit;
+    ``bank_deg`` is the orbit's bank (+ right turn, - left, 0 for the straight leg).
+    ``airspeed_sensor_failed`` is for the sensor stage (the flight itself does not use it)."""
 
     wind: Wind
     loiter_kind: str
     course_rel_wind_deg: float
+    bank_deg: float
     loiter_airspeed_m_s: float
     start_height_m: float
     descent_rate_m_s: float
@@ -109,7 +122,23 @@ class GroundWindDraw:
     surface: Surface
 
 
-FamilyDraw = ApproachDraw | HandLaunchDraw | LoiterDraw | GroundWindDraw
+@dataclass(frozen=True)
+class RunwayTakeoffDraw:
+    """Armed on the runway (``idle_time_s``), then PX4's runway takeoff: throttle ramp over
+    ``ramp_time_s`` (RWTO_RAMP_TIME), ground roll, rotation at ``rotation_airspeed_m_s``,
+    climb-out to ``clearance_height_m``, level flight for ``flight_time_s`` after lift-off."""
+
+    wind: Wind
+    crosswind_angle_deg: float
+    idle_time_s: float
+    ramp_time_s: float
+    rotation_airspeed_m_s: float
+    clearance_height_m: float
+    flight_time_s: float
+    surface: Surface
+
+
+FamilyDraw = ApproachDraw | HandLaunchDraw | LoiterDraw | GroundWindDraw | RunwayTakeoffDraw
 
 #: Scenario family name -> its draw type.
 DRAW_TYPES: Mapping[str, type[FamilyDraw]] = {
@@ -117,6 +146,7 @@ DRAW_TYPES: Mapping[str, type[FamilyDraw]] = {
     "hand_launch": HandLaunchDraw,
     "loiter": LoiterDraw,
     "ground_wind": GroundWindDraw,
+    "runway_takeoff": RunwayTakeoffDraw,
 }
 
 

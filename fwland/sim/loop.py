@@ -1,9 +1,12 @@
 """The stepping loop of one flight: JSBSim sub-steps, the pilot at its control rate, the recorder.
 
-Once per output sample: record the state row, every ``div``-th sample update the pilot and write
-its commands, then run ``sub`` JSBSim steps (see :mod:`fwland.sim.simulator` for the rates). The
-loop is the simulator's Python cost per JSBSim step (``scripts/bench_sim.py``), hence the bound
-property handles and the inlined state update.
+Once per output sample: record the state row; feed the vehicle's launch detector (hand launches
+with launch detection on) and ask it at 50 Hz; every ``div``-th sample update the pilot and write
+its commands (the hand's stroke every sample while held); write the gusts and fwland's own
+surface-layer turbulence at the current height (the mean wind profile is applied by JSBSim every
+physics step, docs/world.md); then run ``sub`` JSBSim steps (see :mod:`fwland.sim.simulator` for
+the rates). The loop is the simulator's Python cost per JSBSim step (``scripts/bench_sim.py``),
+hence the bound property handles and the inlined state update.
 """
 
 from __future__ import annotations
@@ -14,23 +17,41 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fwland.detector.launch import FLYING
 from fwland.sim.errors import SimulationDiverged, SimulationTimeout
 from fwland.sim.pilot import State
 from fwland.sim.plans import Plan
 from fwland.sim.session import (
     FT_M,
+    LBF_N,
     N_STATE,
     R_MERIDIAN_M,
     R_PRIME_M,
+    SLUG_KG,
     STATE_PROPS,
     Commands,
     Session,
 )
+from fwland.sim.world import SurfaceTurbulence, log_law_factor, turbulence_weights
 
-#: SPEC 7 rest thresholds (also the truth's rest, :mod:`fwland.sim.record`).
+
+@dataclass(frozen=True)
+class WindInputs:
+    """What the loop writes per sample on top of JSBSim's mean wind: the 1-cosine gust series
+    at 10 m (m/s, one per sample), the profile's z0, the direction the air moves to, and fwland's
+    own surface-layer turbulence (None: off)."""
+
+    gust_m_s: np.ndarray
+    u10_m_s: float
+    z0_m: float
+    to_north: float
+    to_east: float
+    turbulence: SurfaceTurbulence | None
+
+
+#: Rest (docs/scenarios.md; also the truth's rest, :mod:`fwland.sim.record`): translation only.
 REST_GROUNDSPEED_M_S = 0.1
 REST_VZ_M_S = 0.05
-REST_RATE_RAD_S = 0.01
 REST_HOLD_S = 0.5
 #: Blow-up guard: any state outside these bounds means the integration diverged.
 MAX_SPEED_M_S = 150.0
@@ -50,14 +71,14 @@ class Recording:
 def fly(
     sess: Session,
     plan: Plan,
-    wind0: np.ndarray,
-    gust: np.ndarray,
+    wind: WindInputs,
     steps: tuple[int, int],
     rate_hz: float,
     timeout_s: float | None,
 ) -> Recording:
-    """The loop, once per sample: record, every ``div``-th sample the pilot and its commands,
-    then ``sub`` JSBSim steps (``steps = (sub, div)``)."""
+    """The loop, once per sample: record, the launch detector, every ``div``-th sample the pilot
+    and its commands, the gusts and turbulence, then ``sub`` JSBSim steps (``steps = (sub,
+    div)``)."""
     sub, div = steps
     k = len(sess.af.contact_names)
     getters = [sess.getter(n) for n in STATE_PROPS]
@@ -71,10 +92,12 @@ def fly(
     dt = 1.0 / rate_hz
     wow = slice(N_STATE, N_STATE + k)
     agl = slice(N_STATE + k, N_STATE + 2 * k)
-    w_hat = wind0[:2] / max(float(np.hypot(*wind0[:2])), 1e-9)
-    wn = (wind0[0] + gust * w_hat[0]) / FT_M
-    we = (wind0[1] + gust * w_hat[1]) / FT_M
+    gust = wind.gust_m_s
     gusty = bool(np.any(gust != 0.0))
+    turb = wind.turbulence
+    z0, to_n, to_e = wind.z0_m, wind.to_north, wind.to_east
+    launch = plan.launch
+    f_scale = LBF_N / (sess.get("inertia/mass-slugs") * SLUG_KG)  # as sim.record's f_*
     deadline = math.inf if timeout_s is None else time.perf_counter() + timeout_s
     rows: list[list[float]] = []
     t_end, t_rest, rest_since = plan.t_max_s, math.nan, math.nan
@@ -99,6 +122,13 @@ def fly(
                 f"{sess.af.name}: state blew up at t = {t:.3f} s "
                 f"(height {row[2] * FT_M} m, airspeed {row[3] * FT_M} m/s)"
             )
+        if launch is not None:
+            f = (row[13] * f_scale, row[14] * f_scale, row[15] * f_scale)
+            gs = math.hypot(row[7] * FT_M, row[8] * FT_M)
+            launch.push(f, row[22], gs, max(row[wow]) > 0.0)
+            if i % (2 * div) == 0 and launch.check(t, row[19], row[20], row[21]) == FLYING:
+                pilot.launch_detected(t)
+                launch = None  # done: the motor runs
         if i % div == 0:
             # _observe() inlined: this is the simulator's Python cost per control step.
             st.t_s = t
@@ -116,8 +146,7 @@ def fly(
             if hand_live:
                 cmd.write_hand(pilot)
                 hand_live = pilot.held
-            # The run ends a while after the vehicle has stopped (SPEC 7's rest without the
-            # rate test: a light wing rocking on its contacts in turbulence may never rest).
+            # The run ends a while after the vehicle has stopped (the truth's rest, :mod:`record`).
             if on_ground and not pilot.held and _stopped(st):
                 if math.isnan(rest_since):
                     rest_since = t
@@ -128,9 +157,29 @@ def fly(
                 rest_since = math.nan
             if t >= t_end - 1e-9:
                 break
-        if gusty:
-            cmd.wind_n(wn[i])
-            cmd.wind_e(we[i])
+        elif hand_live:
+            pilot.hand_sample(t)  # the stroke's force every sample
+            cmd.write_hand(pilot)
+            hand_live = pilot.held
+        if gusty or turb is not None:
+            h = row[2] * FT_M
+            factor = log_law_factor(h, z0)
+            g_n = g_e = g_d = 0.0
+            if gusty:
+                g = gust[i] * factor
+                g_n, g_e = g * to_n, g * to_e
+            if turb is not None:
+                w_own = turbulence_weights(h)[1]
+                if w_own > 0.0:
+                    # speed through the frozen field: relative to the mean air, not to the
+                    # gusts themselves (that would bias the process towards lulls)
+                    u_mean = wind.u10_m_s * factor
+                    v_rel = math.hypot(row[7] * FT_M - u_mean * to_n, row[8] * FT_M - u_mean * to_e)
+                    tn, te, td = turb.step(i, h, v_rel)
+                    g_n, g_e, g_d = g_n + w_own * tn, g_e + w_own * te, w_own * td
+            cmd.gust_n(g_n / FT_M)
+            cmd.gust_e(g_e / FT_M)
+            cmd.gust_d(g_d / FT_M)
         for _ in range(sub):
             run()
         if time.perf_counter() > deadline:

@@ -1,4 +1,5 @@
-"""A small autopilot that flies the scenario families (SPEC 7): gains, trim, the base pilot.
+"""A small autopilot that flies the scenario families (docs/scenarios.md): gains, trim, the base
+pilot.
 
 Pure Python floats (no jsbsim, no numpy in the loop: it runs once per control step and must
 cost a few microseconds). The loop (:mod:`fwland.sim.loop`) calls :meth:`Pilot.update` with the
@@ -18,7 +19,9 @@ Loops (classic small-UAV structure, Beard & McLain ch. 6):
   standing sway, carrying, raise-and-swing "tilting", run-up), a BODY-frame throw for the
   drawn stroke, release by zeroing both, full-throttle climb at a safe pitch with a
   low-airspeed pitch-down, then level flight at cruise speed.
-- loiter: slow flight, headwind or descent at the drawn airspeed; ground_wind: parked.
+- runway takeoff: PX4's throttle ramp, ground roll on the runway heading, rotation, climb-out.
+- loiter: constant-bank orbits (level or descending) or a headwind leg at the drawn airspeed;
+  ground_wind: parked.
 
 The hand also holds the attitude through the models' BODY-frame ``hold-moment`` (a PD on roll,
 pitch and yaw); "tilting" rolls and pitches the airframe in the hand, raises it overhead and
@@ -117,7 +120,8 @@ class Pilot:
     """Base pilot: inner loops and command outputs. Subclasses implement :meth:`update`.
 
     Outputs (read by the simulator after each update): ``throttle`` 0..1, ``elevator``,
-    ``aileron``, ``rudder`` -1..1 (+elevator = nose down), ``brake`` 0..1, ``hold_n``
+    ``aileron``, ``rudder``, ``steer`` -1..1 (+elevator = nose down, +steer = nose wheel right),
+    ``brake`` 0..1, ``hold_n``
     (NED force vector of the hand, N), ``hold_moment_nm`` (body torque of the hand, N m),
     ``throw_n`` (BODY x force, N), ``held`` (bool).
     """
@@ -130,6 +134,7 @@ class Pilot:
         self.aileron = 0.0
         self.rudder = 0.0
         self.brake = 0.0
+        self.steer = 0.0
         self.hold_n = (0.0, 0.0, 0.0)
         self.hold_moment_nm = (0.0, 0.0, 0.0)
         self.throw_n = 0.0
@@ -227,7 +232,14 @@ class Pilot:
         self.elevator = self.g.ground_elevator
         self.aileron = 0.0
         self.rudder = 0.0
+        self.steer = 0.0
         self.brake = 1.0 if wheels else 0.0
+
+    def hand_sample(self, t_s: float) -> None:
+        """Per recorded sample while held (the hand-launch pilot's stroke); others: nothing."""
+
+    def launch_detected(self, t_s: float) -> None:
+        """The vehicle's launch detector reached FLYING (hand launch); others: nothing."""
 
     def update(self, s: State) -> None:  # pragma: no cover - abstract
         raise NotImplementedError

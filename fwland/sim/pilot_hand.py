@@ -1,7 +1,11 @@
-"""The hand-launch pilot (SPEC 7): held in a hand, thrown along the body, released, then a
-full-throttle climb and level flight. The hand is a LOCAL-frame force (weight plus a PD on a
-hand trajectory: standing sway, carrying, raise-and-swing "tilting", run-up) and a BODY-frame
-torque holding the attitude; the throw a BODY-frame force for the drawn stroke.
+"""The hand-launch pilot (docs/scenarios.md): held in a hand, thrown along the body, released,
+then a full-throttle climb and level flight. The hand is a LOCAL-frame force (weight plus a PD on
+a hand trajectory: standing sway, carrying, raise-and-swing "tilting", run-up) and a BODY-frame
+torque holding the attitude; the throw a BODY-frame half-sine force ``m A sin(pi s)`` over the
+stroke (``s`` from 0 to 1), updated every recorded sample. The hand carries the whole weight up
+to the stroke's peak and lets it go with the falling half (``sin(pi s)``), so that it is free
+at release. The motor: with launch detection on it starts when the vehicle's launch detector
+(:class:`fwland.sim.launch.VehicleLaunch`) says FLYING; otherwise at ``t_motor_s``.
 """
 
 from __future__ import annotations
@@ -21,8 +25,8 @@ class Throw:
     heading_rad: float
     t_throw_s: float
     throw_duration_s: float
-    throw_accel_m_s2: float
-    t_motor_s: float
+    throw_peak_m_s2: float
+    t_motor_s: float  # when the motor runs up (inf: when the launch detector says so)
     handling_mode: str
     intensity: float
     runup_speed_m_s: float
@@ -52,9 +56,11 @@ class HandLaunchPilot(Pilot):
         self.phase = "held"
         self.held = True
         self.released = False
+        self._release_pending = False
         self.failed = False
-        self.t_throw_flown_s = math.nan  # the control steps at which the forces switched
+        self.t_throw_flown_s = math.nan  # the samples at which the forces switched
         self.t_release_flown_s = math.nan
+        self.t_motor_s = plan.t_motor_s  # set by the loop when the launch detector fires
         self._walk_v = 0.0
         self._walk_x = 0.0
         self._cos_h, self._sin_h = math.cos(plan.heading_rad), math.sin(plan.heading_rad)
@@ -140,34 +146,60 @@ class HandLaunchPilot(Pilot):
             jz * (kp * wrap(p.heading_rad - s.psi) - kd * s.r),
         )
 
-    def update(self, s: State) -> None:
+    def launch_detected(self, t_s: float) -> None:
+        """The vehicle's launch detector reached FLYING at ``t_s``: the motor runs up."""
+        if not t_s >= self.t_motor_s:
+            self.t_motor_s = t_s
+
+    def hand_sample(self, t: float) -> None:
+        """Per recorded sample while held: the stroke's force, and the release at its end."""
         p = self.plan
-        t = s.t_s
-        self.throttle = p.max_throttle if t >= p.t_motor_s else 0.0
         if t < p.t_throw_s:
-            self._hand(s)
-            self._wrist(s, True)
             return
         if t < p.t_throw_s + p.throw_duration_s:
             if self.phase != "throw":
                 self.t_throw_flown_s = t
-            self.phase = "throw"
-            self.hold_n = (0.0, 0.0, -p.mass_kg * G_M_S2)
-            self.throw_n = p.mass_kg * p.throw_accel_m_s2
-            self._wrist(s, False)
+                self.phase = "throw"
+            s = (t - p.t_throw_s) / p.throw_duration_s
+            shape = math.sin(math.pi * s)
+            support = 1.0 if s < 0.5 else shape
+            self.hold_n = (0.0, 0.0, -p.mass_kg * G_M_S2 * support)
+            self.throw_n = p.mass_kg * p.throw_peak_m_s2 * shape
             return
         if not self.released:
-            self.released = True
-            self.t_release_flown_s = t
-            if p.airframe is not None:  # start the elevator at trim for the release airspeed
-                va = max(s.va, p.stall_speed_m_s)
-                af = p.airframe
-                self._pitch_i = trim_guess(af, self.g, p.mass_kg, va, af.wing_area_m2)[1]
-            self.held = False
-            self.hold_n = (0.0, 0.0, 0.0)
-            self.hold_moment_nm = (0.0, 0.0, 0.0)
-            self.throw_n = 0.0
-            self.phase = "climb"
+            self._release(t)
+
+    def _release(self, t: float) -> None:
+        p = self.plan
+        self.released = True
+        self.t_release_flown_s = t
+        self.held = False
+        self.hold_n = (0.0, 0.0, 0.0)
+        self.hold_moment_nm = (0.0, 0.0, 0.0)
+        self.throw_n = 0.0
+        self.phase = "climb"
+        self._release_pending = p.airframe is not None
+
+    def update(self, s: State) -> None:
+        p = self.plan
+        t = s.t_s
+        self.throttle = p.max_throttle if t >= self.t_motor_s else 0.0
+        if t < p.t_throw_s:
+            self._hand(s)
+            self._wrist(s, True)
+            return
+        if not self.released:
+            self.hand_sample(t)
+            if not self.released:
+                self._wrist(s, False)
+                return
+        if self._release_pending:
+            # start the elevator at trim for the release airspeed
+            self._release_pending = False
+            af = p.airframe
+            assert af is not None
+            va = max(s.va, p.stall_speed_m_s)
+            self._pitch_i = trim_guess(af, self.g, p.mass_kg, va, af.wing_area_m2)[1]
         self._fly(s)
 
     def _fly(self, s: State) -> None:

@@ -1,12 +1,13 @@
-"""The pilots of the approach, loiter and ground-wind families (SPEC 7); the hand launch is in
-:mod:`fwland.sim.pilot_hand`. Each sets its commands from the true state once per control step.
+"""The pilots of the approach, runway-takeoff, loiter and ground-wind families
+(docs/scenarios.md); the hand launch is in :mod:`fwland.sim.pilot_hand`. Each sets its commands
+from the true state once per control step.
 """
 
 from __future__ import annotations
 
 import math
 
-from fwland.sim.pilot import FLARE_TIME_S, Gains, Pilot, State, clip
+from fwland.sim.pilot import FLARE_TIME_S, Gains, Pilot, State, clip, wrap
 
 
 class ApproachPilot(Pilot):
@@ -75,7 +76,10 @@ class ApproachPilot(Pilot):
 
 
 class LoiterPilot(Pilot):
-    """Straight flight on ``course_rad`` at ``airspeed_m_s``, level or descending."""
+    """A constant-bank orbit (``bank_rad`` != 0, + right) or a straight leg on ``course_rad``,
+    at ``airspeed_m_s``, level or descending. The orbit is flown at constant bank, i.e. a circle
+    in the air mass: the wind drifts it, and the ground speed swings between airspeed minus and
+    plus the wind around it (PX4 flies a circle over the ground, with more bank downwind)."""
 
     def __init__(
         self,
@@ -86,6 +90,7 @@ class LoiterPilot(Pilot):
         airspeed_m_s: float,
         start_height_m: float,
         descent_rate_m_s: float,
+        bank_rad: float = 0.0,
         floor_m: float = 15.0,
     ) -> None:
         super().__init__(gains, dt_s)
@@ -94,6 +99,7 @@ class LoiterPilot(Pilot):
         self.h0 = start_height_m
         self.rate = descent_rate_m_s
         self.floor = floor_m
+        self.bank = bank_rad
         self.phase = "loiter"
 
     def update(self, s: State) -> None:
@@ -101,8 +107,103 @@ class LoiterPilot(Pilot):
         vd_ff = self.rate if h_ref > self.floor else 0.0
         vd_ref = clip(vd_ff - 0.3 * (h_ref - s.h_m), -3.0, 5.0)
         theta_ref = self.tecs(vd_ref, self.va_ref, s)
+        # roll into the orbit over the first 2 s (the run starts wings level)
+        phi_ref = self.bank * min(s.t_s / 2.0, 1.0) if self.bank != 0.0 else None
+        if phi_ref is None:
+            phi_ref = self.bank_for_course(self.course, s.vn, s.ve)
         self.pitch_to(theta_ref, s.theta, s.q)
-        self.roll_to(self.bank_for_course(self.course, s.vn, s.ve), s.phi, s.p, s.r)
+        self.roll_to(phi_ref, s.phi, s.p, s.r)
+
+
+class RunwayTakeoffPilot(Pilot):
+    """PX4's runway takeoff (RunwayTakeoff.cpp @d7bc2a8b, docs/scenarios.md): armed and idle on
+    the runway until ``t_start_s``; then the throttle ramps to full over ``ramp_time_s``
+    (THROTTLE_RAMP), the ground roll holds the runway heading with nose wheel and rudder and
+    the wings level (CLAMPED_TO_RUNWAY) until the airspeed reaches ``rotation_airspeed_m_s``,
+    then rotation to the climb pitch and a full-throttle climb-out (CLIMBOUT) to
+    ``clearance_height_m``, then level flight at cruise speed (FLYING).
+
+    ``t_clamp_off_s``: when the runway clamp ended (the rotation airspeed was reached; PX4's
+    land detector holds "landed" from the takeoff start until then). ``failed``: back on the
+    ground after lift-off, or never lifted off.
+    """
+
+    def __init__(
+        self,
+        gains: Gains,
+        dt_s: float,
+        *,
+        heading_rad: float,
+        t_start_s: float,
+        ramp_time_s: float,
+        rotation_airspeed_m_s: float,
+        clearance_height_m: float,
+        cruise_speed_m_s: float,
+        max_throttle: float,
+        climb_pitch_rad: float,
+    ) -> None:
+        super().__init__(gains, dt_s)
+        self.heading = heading_rad
+        self.t_start = t_start_s
+        self.ramp = ramp_time_s
+        self.v_rot = rotation_airspeed_m_s
+        self.clearance = clearance_height_m
+        self.cruise = cruise_speed_m_s
+        self.max_throttle = max_throttle
+        self.climb_pitch = climb_pitch_rad
+        self.phase = "idle"
+        self.t_clamp_off_s = math.nan
+        self.airborne_seen = False
+        self.failed = False
+        self._h_ground = math.nan
+
+    def _steer(self, s: State) -> None:
+        err = wrap(self.heading - s.psi)
+        self.steer = clip(2.0 * err - 0.3 * s.r, -1.0, 1.0)
+        self.rudder = clip(-1.5 * err + 0.3 * s.r, -1.0, 1.0)  # +rudder = nose left
+        self.aileron = clip(self.g.kp_roll * (0.0 - s.phi) - self.g.kd_roll * s.p, -1.0, 1.0)
+
+    def update(self, s: State) -> None:
+        t = s.t_s
+        if math.isnan(self._h_ground):
+            self._h_ground = s.h_m
+        if self.phase == "idle":
+            self.ground(True)
+            if t < self.t_start:
+                return
+            self.phase = "ramp"
+        if not s.on_ground:
+            self.airborne_seen = True
+        elif self.airborne_seen:
+            self.failed = True
+        if self.phase in ("ramp", "roll"):
+            self.brake = 0.0
+            self.throttle = self.max_throttle * clip((t - self.t_start) / self.ramp, 0.0, 1.0)
+            if t - self.t_start >= self.ramp:
+                self.phase = "roll"
+            self.pitch_to(0.0, s.theta, s.q)  # keep the nose wheel on the runway
+            self._steer(s)
+            if self.phase == "roll" and s.va >= self.v_rot:
+                self.phase = "climbout"
+                self.t_clamp_off_s = t
+                self._vz_i = self.climb_pitch
+            return
+        if self.phase == "climbout":
+            self.throttle = self.max_throttle
+            theta_ref = min(self.climb_pitch, self.pitch_ceiling(s))
+            self.pitch_to(theta_ref, s.theta, s.q)
+            if s.on_ground:
+                self._steer(s)
+            else:
+                self.steer = 0.0
+                self.roll_to(self.bank_for_course(self.heading, s.vn, s.ve), s.phi, s.p, s.r)
+            if s.h_m - self._h_ground > self.clearance:
+                self.phase = "flying"
+            return
+        vd_ref = clip(-0.3 * (self.clearance + 5.0 - (s.h_m - self._h_ground)), -3.0, 3.0)
+        theta_ref = self.tecs(vd_ref, self.cruise, s, self.max_throttle)
+        self.pitch_to(theta_ref, s.theta, s.q)
+        self.roll_to(self.bank_for_course(self.heading, s.vn, s.ve), s.phi, s.p, s.r)
 
 
 class ParkedPilot(Pilot):

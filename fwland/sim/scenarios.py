@@ -1,27 +1,30 @@
-"""Scenario families and how their Monte Carlo draws are drawn (SPEC 7, SPEC 12.4).
+"""Scenario families and how their Monte Carlo draws are drawn (docs/scenarios.md).
 
 :func:`draw_scenario` gives the :class:`~fwland.sim.draws.ScenarioDraw` of one run: its run key
 and the family's typed values (:mod:`fwland.sim.draws`: one frozen dataclass per family, unit in
 every name). Values come from ``fwland.core.seeding.rng(seed, airframe, scenario, draw_index,
 "draw")``, so a sweep can enumerate draws in any order on any worker and get the same flights.
 
-Families (SPEC 7):
+Families:
 
 - ``approach``: glide path into the wind (with a crosswind offset), flare, touchdown, belly
-  slide or rollout with brakes to rest, then armed on the ground. Draws wind, gusts,
-  turbulence, approach speed, touchdown sink rate and the surface friction (SPEC 12.4 by the
-  airframe's landing type).
-- ``hand_launch``: held (standing, carrying, tilting, run-up), a body-axis throw of
-  10-40 m/s^2 for 0.1-0.3 s, release at +5..+15 deg pitch, full-throttle climb, level flight.
-  The target release airspeed (0.8-1.4 x stall) sets the throw strength, clipped to the SPEC
-  range; ``overrides`` may set ``throw_accel_m_s2`` directly (then it is used as given).
-- ``loiter``: slow flight near stall, a strong headwind at low groundspeed, or a descent; the
-  flag ``airspeed_sensor_failed`` is for the sensor stage (the flight itself does not use it).
+  slide or rollout with brakes to rest, then armed on the ground.
+- ``hand_launch``: held (standing, carrying, tilting, run-up), with the motor running in the
+  hand when launch detection is off, a half-sine throw along the body (0.12-0.3 s, peak
+  25-60 m/s^2), release at +5..+15 deg pitch, full-throttle climb, level flight. The target
+  release airspeed (0.8-1.4 x stall) sets the throw's peak, clipped to that range (the stroke
+  grows up to 0.3 s before a throw stays weak); ``overrides`` may set ``throw_peak_m_s2``.
+- ``runway_takeoff`` (wheeled airframes): armed on the runway, PX4's runway takeoff (throttle
+  ramp, ground roll, rotation, climb-out), level flight.
+- ``loiter``: a slow orbit near stall (20-35 deg bank), a straight leg into a strong headwind, or
+  a descending orbit; ``airspeed_sensor_failed`` is for the sensor stage.
 - ``ground_wind``: parked and armed on the ground, gusty wind from ahead into the pitot.
 
-Assumptions (ours): wind below 0.6 x stall for flights (a pilot would not fly in more),
-0.3-0.7 x stall for parked runs; gusts are 1-cosine gusts of up to 0.5 x the mean wind;
-turbulence on or off (JSBSim's Milspec model, which below 1000 ft only switches on/off).
+Wind is drawn at the 10 m reference height (``wind_u10_m_s``); below it the log law of the
+surface's roughness ``z0_m`` applies (docs/world.md), and ``wind_at_pitot_m_s`` records the
+mean wind at the parked airframe's pitot. Assumptions (ours): 10 m wind below 0.6 x stall for
+flights (a pilot would not fly in more), 0.3-1.0 x stall for parked runs; gusts are 1-cosine
+gusts of up to 0.5 x the mean wind; turbulence on or off.
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ import numpy as np
 
 from fwland.core import seeding
 from fwland.core.errors import FwlandError
-from fwland.core.trace import RunKey
+from fwland.core.trace import RunKey, Vibration
 from fwland.sim.airframes import Airframe, get_airframe
 from fwland.sim.draws import (
     ApproachDraw,
@@ -42,35 +45,83 @@ from fwland.sim.draws import (
     GroundWindDraw,
     HandLaunchDraw,
     LoiterDraw,
+    RunwayTakeoffDraw,
     ScenarioDraw,
     Surface,
     Value,
     Wind,
     replace_values,
 )
+from fwland.sim.world import log_law_factor
 
-SCENARIO_NAMES: tuple[str, ...] = ("approach", "hand_launch", "loiter", "ground_wind")
+SCENARIO_NAMES: tuple[str, ...] = (
+    "approach",
+    "hand_launch",
+    "runway_takeoff",
+    "loiter",
+    "ground_wind",
+)
 
 HANDLING_MODES: tuple[str, ...] = ("standing", "carrying", "tilting", "run_up")
-LOITER_KINDS: tuple[str, ...] = ("slow_flight", "headwind", "descent")
+LOITER_KINDS: tuple[str, ...] = ("orbit", "headwind", "descent")
 
-#: SPEC 7 hand-launch ranges.
-THROW_ACCEL_RANGE_M_S2 = (10.0, 40.0)
-THROW_DURATION_RANGE_S = (0.1, 0.3)
+#: Hand-launch envelope (docs/scenarios.md): a smooth stroke along the body.
+THROW_PEAK_RANGE_M_S2 = (25.0, 60.0)
+THROW_DURATION_RANGE_S = (0.12, 0.3)
 RELEASE_PITCH_RANGE_DEG = (5.0, 15.0)
 RELEASE_SPEED_FACTOR_RANGE = (0.8, 1.4)
+#: Height of the airframe in the thrower's hand (m).
+HAND_HEIGHT_M = 1.5
+#: With launch detection off, how long the motor runs in the hand before the throw (s).
+MOTOR_IN_HAND_RANGE_S = (1.0, 5.0)
+#: Orbit bank angles (deg).
+ORBIT_BANK_RANGE_DEG = (20.0, 35.0)
+#: PX4's RWTO_RAMP_TIME default (s) (runway_takeoff_params.yaml @5f6e5a4c).
+RWTO_RAMP_TIME_S = 2.0
+#: Climb-out to this height above the runway before the runway takeoff ends (m), an assumption
+#: of the order of PX4's clearance altitude.
+RUNWAY_CLEARANCE_M = 10.0
 
-#: SPEC 12.4 friction by surface: (static mu, sliding mu range, rolling mu range or None).
+#: Friction by surface (docs/world.md): (static mu, sliding mu range, rolling mu range or None).
 SURFACES: dict[str, tuple[float, tuple[float, float], tuple[float, float] | None]] = {
     "dry_grass": (0.5, (0.25, 0.5), None),
     "wet_grass": (0.35, (0.15, 0.3), None),
     "asphalt": (0.8, (0.5, 0.6), (0.03, 0.05)),
     "short_grass": (0.5, (0.3, 0.4), (0.08, 0.15)),
 }
+#: Roughness length z0 of the wind profile by surface (m): short grass 0.01-0.03, asphalt or
+#: concrete 0.0002-0.001 (Stull 1988, fig. 9.6; WMO No. 8 annex). Long grass (0.05-0.1) is not
+#: drawn (the fields flown are mown) but can be set with the ``z0_m`` override.
+SURFACE_Z0_M: dict[str, tuple[float, float]] = {
+    "dry_grass": (0.01, 0.03),
+    "wet_grass": (0.01, 0.03),
+    "asphalt": (0.0002, 0.001),
+    "short_grass": (0.01, 0.03),
+}
+#: Ground roughness felt by the IMU while rolling or sliding, relative to the bundled F-16 log's
+#: ground (taken as 1: a grass strip); asphalt half of it (assumption, no log).
+SURFACE_ROUGHNESS: dict[str, float] = {
+    "dry_grass": 1.0,
+    "wet_grass": 1.0,
+    "asphalt": 0.5,
+    "short_grass": 1.0,
+}
 SURFACES_BY_LANDING: dict[str, tuple[str, ...]] = {
     "belly": ("dry_grass", "wet_grass"),
     "wheels": ("asphalt", "short_grass"),
 }
+
+
+def vibration_for(af: Airframe, surface: Surface) -> Vibration:
+    """The run's IMU vibration: the airframe's, with the ground share scaled by the surface's
+    roughness (:data:`SURFACE_ROUGHNESS`)."""
+    k = SURFACE_ROUGHNESS[surface.surface]
+    v = af.vibration
+    return dataclasses.replace(
+        v,
+        ground_horizontal_m_s2=v.ground_horizontal_m_s2 * k,
+        ground_vertical_m_s2=v.ground_vertical_m_s2 * k,
+    )
 
 
 def check_scenario(airframe: Airframe, scenario: str) -> None:
@@ -93,7 +144,8 @@ def _u(g: np.random.Generator, lo: float, hi: float) -> float:
 def _wind(g: np.random.Generator, max_m_s: float) -> Wind:
     speed = _u(g, 0.0, max_m_s)
     return Wind(
-        wind_speed_m_s=speed,
+        wind_u10_m_s=speed,
+        wind_at_pitot_m_s=math.nan,  # derived in draw_scenario
         wind_from_deg=_u(g, 0.0, 360.0),
         gust_amplitude_m_s=_u(g, 0.0, 0.5) * speed,
         gust_period_s=_u(g, 2.0, 8.0),
@@ -107,7 +159,10 @@ def _surface(g: np.random.Generator, af: Airframe) -> Surface:
     static, sliding, rolling = SURFACES[name]
     mu_sliding = _u(g, *sliding)
     mu_rolling = _u(g, *rolling) if rolling is not None else math.nan
-    return Surface(surface=name, mu_static=static, mu_sliding=mu_sliding, mu_rolling=mu_rolling)
+    z0 = _u(g, *SURFACE_Z0_M[name])
+    return Surface(
+        surface=name, z0_m=z0, mu_static=static, mu_sliding=mu_sliding, mu_rolling=mu_rolling
+    )
 
 
 def _approach(g: np.random.Generator, af: Airframe) -> ApproachDraw:
@@ -125,19 +180,41 @@ def _approach(g: np.random.Generator, af: Airframe) -> ApproachDraw:
 
 def _hand_launch(g: np.random.Generator, af: Airframe) -> HandLaunchDraw:
     wind = _wind(g, 0.5 * af.stall_speed_m_s)
+    hold = _u(g, 3.0, 10.0)
+    detection = bool(g.random() < 0.5)
+    in_hand = _u(g, *MOTOR_IN_HAND_RANGE_S)
     return HandLaunchDraw(
         wind=wind,
         handling_mode=HANDLING_MODES[int(g.integers(len(HANDLING_MODES)))],
         handling_intensity=_u(g, 0.0, 1.0),
-        hold_duration_s=_u(g, 3.0, 10.0),
+        hold_duration_s=hold,
         throw_duration_s=_u(g, *THROW_DURATION_RANGE_S),
         release_pitch_deg=_u(g, *RELEASE_PITCH_RANGE_DEG),
         release_speed_factor=_u(g, *RELEASE_SPEED_FACTOR_RANGE),
-        launch_detection_on=bool(g.random() < 0.5),
+        launch_detection_on=detection,
         motor_delay_s=_u(g, 0.0, 0.3),
+        # PX4 keeps the motor stopped until the launch is detected; without launch detection
+        # the pilot throws with the motor running (drawn even then, so the stream is the same)
+        motor_in_hand_s=0.0 if detection else min(in_hand, hold),
         flight_time_s=_u(g, 20.0, 25.0),
         surface=_surface(g, af),
-        throw_accel_m_s2=math.nan,  # follows from the target release speed (draw_scenario)
+        throw_peak_m_s2=math.nan,  # follows from the target release speed (draw_scenario)
+    )
+
+
+def _runway_takeoff(g: np.random.Generator, af: Airframe) -> RunwayTakeoffDraw:
+    wind = _wind(g, 0.5 * af.stall_speed_m_s)
+    return RunwayTakeoffDraw(
+        wind=wind,
+        crosswind_angle_deg=_u(g, -30.0, 30.0),
+        idle_time_s=_u(g, 3.0, 10.0),
+        ramp_time_s=RWTO_RAMP_TIME_S,
+        # PX4 rotates at 0.9 x FW_TKO_AIRSPD (or FW_AIRSPD_MIN) without RWTO_ROT_AIRSPD: with a
+        # minimum airspeed of 1.15-1.35 x stall that is 1.05-1.2 x stall
+        rotation_airspeed_m_s=af.stall_speed_m_s * _u(g, 1.05, 1.2),
+        clearance_height_m=RUNWAY_CLEARANCE_M,
+        flight_time_s=_u(g, 15.0, 20.0),
+        surface=_surface(g, af),
     )
 
 
@@ -145,28 +222,39 @@ def _loiter(g: np.random.Generator, af: Airframe) -> LoiterDraw:
     kind = LOITER_KINDS[int(g.integers(len(LOITER_KINDS)))]
     wind = _wind(g, 0.4 * af.stall_speed_m_s)
     airspeed = af.stall_speed_m_s * _u(g, 1.15, 1.4)
+    bank = _u(g, *ORBIT_BANK_RANGE_DEG) * (1.0 if g.random() < 0.5 else -1.0)
+    start = _u(g, 50.0, 80.0)
+    surface = _surface(g, af)
     if kind == "headwind":
-        speed = airspeed * _u(g, 0.6, 0.9)
-        wind = dataclasses.replace(wind, wind_speed_m_s=speed, gust_amplitude_m_s=_u(g, 0.0, 2.0))
+        # the headwind at the flight height is 0.6-0.9 x airspeed: the 10 m wind follows
+        at_height = airspeed * _u(g, 0.6, 0.9)
+        u10 = at_height / log_law_factor(start, surface.z0_m)
+        wind = dataclasses.replace(wind, wind_u10_m_s=u10, gust_amplitude_m_s=_u(g, 0.0, 2.0))
+        bank = 0.0
+    else:
+        # a banked orbit stalls at sqrt(load factor) x stall: keep the same margin
+        airspeed /= math.sqrt(math.cos(math.radians(bank)))
     return LoiterDraw(
         wind=wind,
         loiter_kind=kind,
         course_rel_wind_deg=0.0 if kind == "headwind" else _u(g, -180.0, 180.0),
+        bank_deg=bank,
         loiter_airspeed_m_s=airspeed,
-        start_height_m=_u(g, 50.0, 80.0),
+        start_height_m=start,
         descent_rate_m_s=_u(g, 1.0, 4.0) if kind == "descent" else 0.0,
         duration_s=_u(g, 30.0, 45.0),
         airspeed_sensor_failed=bool(g.random() < 0.3),
-        surface=_surface(g, af),
+        surface=surface,
     )
 
 
 def _ground_wind(g: np.random.Generator, af: Airframe) -> GroundWindDraw:
-    # Mean 0.3-0.7 x stall with gusts of up to 0.3 x the mean: strong enough to read on the
-    # pitot, below what lifts a parked airframe off (a flying wing would fly away at ~stall).
-    speed = _u(g, 0.3, 0.7) * af.stall_speed_m_s
+    # A 10 m wind of 0.3-1.0 x stall with gusts of up to 0.3 x the mean: the pitot 0.1-0.3 m
+    # above the ground sees 0.3-0.5 of it, and the wing too little to lift off.
+    speed = _u(g, 0.3, 1.0) * af.stall_speed_m_s
     wind = Wind(
-        wind_speed_m_s=speed,
+        wind_u10_m_s=speed,
+        wind_at_pitot_m_s=math.nan,
         wind_from_deg=_u(g, 0.0, 360.0),
         gust_amplitude_m_s=_u(g, 0.1, 0.3) * speed,
         gust_period_s=_u(g, 2.0, 6.0),
@@ -183,35 +271,52 @@ def _ground_wind(g: np.random.Generator, af: Airframe) -> GroundWindDraw:
 _FAMILIES = {
     "approach": _approach,
     "hand_launch": _hand_launch,
+    "runway_takeoff": _runway_takeoff,
     "loiter": _loiter,
     "ground_wind": _ground_wind,
 }
 
 
+def release_headwind_m_s(v: HandLaunchDraw) -> float:
+    """Mean headwind at the hand's height (the thrower faces into the wind), m/s."""
+    return v.wind.wind_u10_m_s * log_law_factor(HAND_HEIGHT_M, v.surface.z0_m)
+
+
 def _needed_speed_m_s(af: Airframe, v: HandLaunchDraw) -> float:
-    """Release airspeed the throw itself must add: the target (``release_speed_factor`` x
-    stall) minus the run-up speed and the headwind along the throw."""
+    """Release airspeed the stroke itself must add: the target (``release_speed_factor`` x
+    stall) minus the run-up speed, the headwind and, with the motor running, about 80 % of the
+    static thrust over the stroke (the thrust falls with airspeed)."""
     target = v.release_speed_factor * af.stall_speed_m_s
-    return max(target - runup_speed_m_s(v) - v.wind.wind_speed_m_s, 0.0)
+    thrust = 0.8 * af.static_thrust_n / af.mass_kg * v.throw_duration_s
+    motor = thrust if v.motor_in_hand_s > 0.0 else 0.0
+    return max(target - runup_speed_m_s(v) - release_headwind_m_s(v) - motor, 0.0)
 
 
-def throw_accel_for(af: Airframe, v: HandLaunchDraw, *, clip: bool) -> float:
-    """Body-axis throw acceleration (m/s^2) that reaches the target release airspeed in the
-    stroke; clipped to SPEC 7's 10-40 m/s^2 when ``clip``."""
-    accel = _needed_speed_m_s(af, v) / v.throw_duration_s
-    return float(np.clip(accel, *THROW_ACCEL_RANGE_M_S2)) if clip else accel
+def half_sine_speed_m_s(peak_m_s2: float, duration_s: float) -> float:
+    """Speed a half-sine stroke of ``peak_m_s2`` and ``duration_s`` adds: ``2 A T / pi``."""
+    return 2.0 * peak_m_s2 * duration_s / math.pi
+
+
+def throw_peak_for(af: Airframe, v: HandLaunchDraw, *, clip: bool) -> float:
+    """Peak of the half-sine stroke (m/s^2) that reaches the target release airspeed; clipped
+    to :data:`THROW_PEAK_RANGE_M_S2` when ``clip``."""
+    peak = _needed_speed_m_s(af, v) * math.pi / (2.0 * v.throw_duration_s)
+    return float(np.clip(peak, *THROW_PEAK_RANGE_M_S2)) if clip else peak
 
 
 def stroke_duration_for(af: Airframe, v: HandLaunchDraw) -> float:
-    """The drawn stroke time (s), lengthened when 40 m/s^2 cannot reach the target in it.
+    """The drawn stroke time (s), lengthened when the strongest peak cannot reach the target.
 
     A thrower who needs more speed pushes longer, not harder than an arm can: the stroke grows
-    up to SPEC 7's 0.3 s so that ``accel * duration`` reaches the target release airspeed; a
-    target beyond 40 m/s^2 x 0.3 s (plus run-up and headwind) stays a weak throw.
+    up to 0.3 s so that the half-sine reaches the target release airspeed; a target beyond
+    60 m/s^2 over 0.3 s (plus run-up, headwind and thrust) stays a weak throw.
     """
-    accel_max, duration_max = THROW_ACCEL_RANGE_M_S2[1], THROW_DURATION_RANGE_S[1]
-    needed = _needed_speed_m_s(af, v) / accel_max
-    return float(min(max(v.throw_duration_s, needed), duration_max))
+    peak_max, duration_max = THROW_PEAK_RANGE_M_S2[1], THROW_DURATION_RANGE_S[1]
+    duration = v.throw_duration_s
+    for _ in range(3):  # the thrust share grows with the stroke: a few fixed-point steps
+        needed = _needed_speed_m_s(af, dataclasses.replace(v, throw_duration_s=duration))
+        duration = min(max(v.throw_duration_s, needed * math.pi / (2.0 * peak_max)), duration_max)
+    return float(duration)
 
 
 def runup_speed_m_s(v: HandLaunchDraw) -> float:
@@ -219,6 +324,21 @@ def runup_speed_m_s(v: HandLaunchDraw) -> float:
     if v.handling_mode != "run_up":
         return 0.0
     return 1.0 + 3.0 * v.handling_intensity
+
+
+def _derive(af: Airframe, values: FamilyDraw, over: Mapping[str, Value]) -> FamilyDraw:
+    """Fill the derived values (mean wind at the pitot, the throw's peak) unless overridden."""
+    wind = values.wind
+    if "wind_at_pitot_m_s" not in over:
+        at_pitot = wind.wind_u10_m_s * log_law_factor(af.pitot_height_m, values.surface.z0_m)
+        wind = dataclasses.replace(wind, wind_at_pitot_m_s=at_pitot)
+        values = dataclasses.replace(values, wind=wind)
+    if isinstance(values, HandLaunchDraw) and "throw_peak_m_s2" not in over:
+        clip = "release_speed_factor" not in over
+        if clip and "throw_duration_s" not in over:
+            values = dataclasses.replace(values, throw_duration_s=stroke_duration_for(af, values))
+        values = dataclasses.replace(values, throw_peak_m_s2=throw_peak_for(af, values, clip=clip))
+    return values
 
 
 def draw_scenario(
@@ -240,20 +360,13 @@ def draw_scenario(
     g = seeding.rng(seed, airframe, scenario, draw_index, "draw")
     over = dict(overrides or {})
     values: FamilyDraw = replace_values(_FAMILIES[scenario](g, af), over, f"scenario {scenario!r}")
-    if isinstance(values, HandLaunchDraw) and "throw_accel_m_s2" not in over:
-        clip = "release_speed_factor" not in over
-        if clip and "throw_duration_s" not in over:
-            values = dataclasses.replace(values, throw_duration_s=stroke_duration_for(af, values))
-        values = dataclasses.replace(
-            values, throw_accel_m_s2=throw_accel_for(af, values, clip=clip)
-        )
-    return ScenarioDraw(RunKey(airframe, scenario, seed, draw_index), values)
+    return ScenarioDraw(RunKey(airframe, scenario, seed, draw_index), _derive(af, values, over))
 
 
 def nominal_draw(airframe: str, scenario: str, **overrides: Value) -> ScenarioDraw:
     """A calm, textbook draw (no wind, no turbulence, mid-range values) for tests and demos."""
     af = get_airframe(airframe)
-    calm: dict[str, Value] = {"wind_speed_m_s": 0.0, "gust_amplitude_m_s": 0.0}
+    calm: dict[str, Value] = {"wind_u10_m_s": 0.0, "gust_amplitude_m_s": 0.0}
     if scenario != "ground_wind":
         calm["turbulence_on"] = False
     if scenario == "approach":
@@ -272,7 +385,15 @@ def nominal_draw(airframe: str, scenario: str, **overrides: Value) -> ScenarioDr
             release_pitch_deg=10.0,
             release_speed_factor=af.hand_launch_speed_m_s / af.stall_speed_m_s,
             launch_detection_on=True,  # PX4's textbook hand launch (auto takeoff)
+            motor_in_hand_s=0.0,
             motor_delay_s=0.0,
+        )
+    elif scenario == "runway_takeoff":
+        calm.update(
+            crosswind_angle_deg=0.0,
+            idle_time_s=3.0,
+            rotation_airspeed_m_s=1.1 * af.stall_speed_m_s,
+            flight_time_s=15.0,
         )
     elif scenario == "ground_wind":
         calm = {}

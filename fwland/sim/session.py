@@ -1,10 +1,11 @@
-"""The JSBSim session of one flight: the only module that imports :mod:`jsbsim` (SPEC 12.5).
+"""The JSBSim session of one flight: the only module that imports :mod:`jsbsim` (docs/world.md).
 
 One fresh ``FGFDMExec`` per run (a reused one is not bit-identical), console silenced, the model
 loaded from :func:`fwland.sim.airframes.aircraft_dir`, property node handles cached for the loop
 (:mod:`fwland.sim.loop`). Units: JSBSim's imperial units stop here; the conversion constants are
-below. :func:`initialise` writes the initial conditions, :func:`set_environment` the wind (after
-``run_ic()``), turbulence and surface friction, :class:`Commands` the pilot's outputs.
+below. :func:`initialise` writes the initial conditions, :func:`set_environment` the wind profile
+inputs (after ``run_ic()``), turbulence and surface friction, :class:`Commands` the pilot's
+outputs and the per-sample gusts.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from fwland.sim.airframes import N_PER_LBF, Airframe, aircraft_dir
 from fwland.sim.draws import Surface, Wind
 from fwland.sim.errors import SimulationError
 from fwland.sim.pilot import Pilot
+from fwland.sim.world import TURBULENCE_FADE_TOP_M, log_law_factor, wind_to_unit
 
 FT_M = 0.3048
 LBF_N = N_PER_LBF
@@ -162,20 +164,28 @@ def initialise(sess: Session, init: InitialState) -> None:
         raise SimulationError(f"JSBSim run_ic() failed for {sess.af.name}")
 
 
-def set_environment(sess: Session, wind: Wind, surface: Surface, wind0: Any) -> None:
-    """Wind (after run_ic, SPEC 12.5), turbulence and surface friction."""
-    sess.set("atmosphere/wind-north-fps", wind0[0] / FT_M)
-    sess.set("atmosphere/wind-east-fps", wind0[1] / FT_M)
+def set_environment(sess: Session, wind: Wind, surface: Surface) -> None:
+    """Wind profile inputs of the ``fwland world`` system (after run_ic, docs/world.md),
+    JSBSim's turbulence and the surface friction."""
+    to_n, to_e = wind_to_unit(wind)
+    sess.set("fwland/wind/u10-fps", wind.wind_u10_m_s / FT_M)
+    sess.set("fwland/wind/z0-ft", surface.z0_m / FT_M)
+    sess.set("fwland/wind/to-north", to_n)
+    sess.set("fwland/wind/to-east", to_e)
+    # the first step's wind (run_ic overwrote it; the system writes it from the next step on)
+    h = sess.get("position/h-agl-ft") * FT_M
+    u = wind.wind_u10_m_s * log_law_factor(h, surface.z0_m)
+    sess.set("atmosphere/wind-north-fps", u * to_n / FT_M)
+    sess.set("atmosphere/wind-east-fps", u * to_e / FT_M)
     sess.set("atmosphere/wind-down-fps", 0.0)
-    if wind.turbulence_on and wind.wind_speed_m_s > 0.0:
+    w20 = wind.wind_u10_m_s * log_law_factor(TURBULENCE_FADE_TOP_M, surface.z0_m)
+    if wind.turbulence_on and wind.wind_u10_m_s > 0.0:
         sess.set("atmosphere/turb-type", 3.0)  # Milspec (Dryden); below 1000 ft: on/off
-        sess.set(
-            "atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps",
-            wind.wind_speed_m_s / FT_M,
-        )
+        sess.set("fwland/wind/w20-fps", w20 / FT_M)
         sess.set("atmosphere/turbulence/milspec/severity", 3.0)
     else:
         sess.set("atmosphere/turb-type", 0.0)
+        sess.set("fwland/wind/w20-fps", 0.0)
     af = sess.af
     sess.set("ground/static-friction-factor", surface.mu_sliding / af.sliding_mu_model)
     if af.wheel_names and math.isfinite(surface.mu_rolling):
@@ -195,6 +205,7 @@ class Commands:
             "fcs/rudder-cmd-norm",
             "fcs/left-brake-cmd-norm",
             "fcs/right-brake-cmd-norm",
+            "fcs/steer-cmd-norm",
         ]
         self.has = [pm.hasNode(n) for n in names]
         self.set = [sess.setter(n) for n in names]
@@ -206,8 +217,9 @@ class Commands:
             for c in ("magnitude-lbsft", "l", "m", "n")
         ]
         self.throw = sess.setter("external_reactions/throw/magnitude")
-        self.wind_n = sess.setter("atmosphere/wind-north-fps")
-        self.wind_e = sess.setter("atmosphere/wind-east-fps")
+        self.gust_n = sess.setter("atmosphere/gust-north-fps")
+        self.gust_e = sess.setter("atmosphere/gust-east-fps")
+        self.gust_d = sess.setter("atmosphere/gust-down-fps")
 
     def write(self, p: Pilot) -> None:
         s = self.set
@@ -219,6 +231,8 @@ class Commands:
         if self.has[4]:
             s[4](p.brake)
             s[5](p.brake)
+        if self.has[6]:
+            s[6](p.steer)
 
     def write_hand(self, p: Pilot) -> None:
         _vec(self.hold, p.hold_n, 1.0 / LBF_N)

@@ -25,9 +25,10 @@ from fwland.core import seeding
 from fwland.core.trace import Trace
 from fwland.sim.airframes import get_airframe
 from fwland.sim.draws import ScenarioDraw
-from fwland.sim.loop import fly
-from fwland.sim.plans import plan_flight
+from fwland.sim.loop import WindInputs, fly
+from fwland.sim.plans import PlanContext, plan_flight
 from fwland.sim.record import build_trace
+from fwland.sim.scenarios import vibration_for
 from fwland.sim.session import (
     EARTH_RATE_RAD_S,
     FT_M,
@@ -37,7 +38,7 @@ from fwland.sim.session import (
     initialise,
     set_environment,
 )
-from fwland.sim.world import gust_series_m_s, mean_wind_ned_m_s
+from fwland.sim.world import SurfaceTurbulence, gust_series_m_s, wind_to_unit
 
 #: JSBSim integration rate floor. Measured on the X8 nominal approach (scripts/bench_sim.py):
 #: touchdown sink 0.455 m/s at 400 Hz, 0.411 at 600 Hz, 0.411 at 800 Hz (converged), and
@@ -69,20 +70,26 @@ def simulate(
     jsbsim_seed = seeding.int_seed(key.seed, key.airframe, key.scenario, key.draw_index, "jsbsim")
     sess = Session(af, dt / sub, jsbsim_seed)
     wind = draw.values.wind
-    wind0 = mean_wind_ned_m_s(wind)
+    surface = draw.values.surface
     div = max(1, round(rate_hz / CONTROL_HZ))
-    plan = plan_flight(sess, draw, dt * div, wind0)
+    vibration = vibration_for(af, surface)
+    plan = plan_flight(sess, draw, PlanContext(dt * div, rate_hz, vibration))
+    n_max = math.ceil(plan.t_max_s * rate_hz) + 1
     plan.pilot.va_min_m_s = 1.1 * af.stall_speed_m_s
     initialise(sess, plan.init)
-    set_environment(sess, wind, draw.values.surface, wind0)
+    set_environment(sess, wind, surface)
     for _ in range(round(plan.preroll_s * rate_hz * sub)):
         sess.fdm.run()
-    n_max = math.ceil(plan.t_max_s * rate_hz) + 1
+    to_n, to_e = wind_to_unit(wind)
+    turb = None
+    if wind.turbulence_on and wind.wind_u10_m_s > 0.0:
+        turb = SurfaceTurbulence(wind, surface.z0_m, key, n_max, dt)
     gust = gust_series_m_s(wind, key, n_max, rate_hz)
-    rec = fly(sess, plan, wind0, gust, (sub, div), rate_hz, timeout_s)
+    inputs = WindInputs(gust, wind.wind_u10_m_s, surface.z0_m, to_n, to_e, turb)
+    rec = fly(sess, plan, inputs, (sub, div), rate_hz, timeout_s)
     # JSBSim's gravitation minus the centrifugal term of Earth's rotation at the equator, so that
     # a vehicle at rest has zero kinematic acceleration (JSBSim integrates in the ECI frame).
     g_m_s2 = sess.get("accelerations/gravity-ft_sec2") * FT_M - EARTH_RATE_RAD_S**2 * R_PRIME_M
     mass_kg = sess.get("inertia/mass-slugs") * SLUG_KG
     rates_hz = (rate_hz, rate_hz * sub, rate_hz / div)
-    return build_trace(draw, plan, rec, rates_hz, g_m_s2, mass_kg)
+    return build_trace(draw, plan, rec, rates_hz, g_m_s2, mass_kg, vibration, gust=inputs.gust_m_s)

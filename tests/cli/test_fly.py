@@ -69,7 +69,7 @@ def test_fly_writes_trace_events_and_plot(tmp_path: Path) -> None:
     assert ev["airframe"] == "zagi" and ev["seed"] == 3 and ev["jsbsim_version"] == "1.3.3"
     assert set(ev["events"]) == set(EVENT_NAMES)
     assert ev["events"]["t_release_s"] > ev["events"]["t_throw_s"] > 0
-    assert "throw_accel_m_s2" in ev["draw"] and isinstance(ev["failed_launch"], bool)
+    assert "throw_peak_m_s2" in ev["draw"] and isinstance(ev["failed_launch"], bool)
     png = (out / "flight.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
 

@@ -58,7 +58,7 @@ def _fly_detect(
 def _calmest_approach(airframe: str) -> int:
     draws = [draw_scenario(airframe, "approach", 0, d) for d in range(8)]
     calmest = min(
-        draws, key=lambda d: d.values.wind.wind_speed_m_s + d.values.wind.gust_amplitude_m_s
+        draws, key=lambda d: d.values.wind.wind_u10_m_s + d.values.wind.gust_amplitude_m_s
     )
     return calmest.key.draw_index
 

@@ -57,9 +57,11 @@ def test_nominal_approach_touches_down_gently_and_comes_to_rest(airframe: str) -
     assert tr.on_ground[after].all() and not tr.airborne[after].any()
     assert tr.airborne[tr.t_s < tr.t_touchdown_s].all()
     assert tr.armed.all() and not tr.held.any()
-    # at rest on the ground the ideal IMU reads 1 g up
+    # at rest on the ground the ideal IMU reads 1 g up, once the pitch-over on the gear (rest
+    # is translation only) has died out; the body rates are small but not required to be
     f = np.sqrt(tr.f_x_m_s2**2 + tr.f_y_m_s2**2 + tr.f_z_m_s2**2)
-    assert np.allclose(f[after], 9.78, atol=0.05)
+    assert np.allclose(f[tr.t_s >= tr.t_rest_s + 2.0], 9.78, atol=0.05)
+    assert tr.meta["rocking_p95_rad_s"] < 0.05  # calm air
     assert tr.t_s[-1] >= tr.t_rest_s + 8.0  # armed on the ground to the end
 
 
@@ -83,7 +85,10 @@ def test_nominal_throw_climbs_above_15_m_within_15_s_without_stalling(airframe: 
     assert tr.airspeed_true_m_s[flying].min() > af.stall_speed_m_s
     assert np.degrees(tr.alpha_rad[flying]).max() < 12.0
     assert tr.held[~flying].all() and not tr.held[flying].any()
-    assert tr.t_throw_s == pytest.approx(tr.t_release_s - 0.3, abs=0.011)
+    stroke = float(tr.meta["draw"]["throw_duration_s"])
+    assert tr.t_release_s - tr.t_throw_s == pytest.approx(stroke, abs=0.006)  # per sample
+    # the vehicle's launch detector started the motor during the stroke
+    assert tr.t_throw_s < tr.meta["launch_detected_s"] == tr.meta["motor_start_s"] < tr.t_release_s
 
 
 @pytest.mark.parametrize("airframe", HAND)
@@ -99,13 +104,19 @@ def test_hand_holds_the_airframe_at_1_g_before_the_throw(airframe: str) -> None:
 
 
 @pytest.mark.parametrize("airframe", HAND)
-def test_throw_at_0_7_stall_sinks_and_is_a_failed_launch(airframe: str) -> None:
-    d = nominal_draw(airframe, "hand_launch", release_speed_factor=0.7, launch_detection_on=True)
+def test_a_throw_too_gentle_for_the_launch_detector_glides_down_as_a_failed_launch(
+    airframe: str,
+) -> None:
+    # a 28 m/s^2 half-sine never exceeds FW_LAUN_AC_THLD = 30: the motor stays off in the air
+    # (the impact on the ground may trip the launch detector, as it would on a real vehicle)
+    d = nominal_draw(airframe, "hand_launch", throw_peak_m_s2=28.0, launch_detection_on=True)
     tr = simulate(d)
     assert tr.failed_launch
     assert math.isfinite(tr.t_touchdown_s) and tr.t_touchdown_s > tr.t_release_s
+    assert not tr.meta["launch_detected_s"] < tr.t_touchdown_s
+    assert not np.any(tr.throttle_cmd[tr.t_s <= tr.t_touchdown_s] > 0)
     assert tr.height_agl_m.max() < 3.0
-    assert tr.meta["release_airspeed_m_s"] < 0.9 * get_airframe(airframe).stall_speed_m_s
+    assert tr.meta["release_airspeed_m_s"] < get_airframe(airframe).stall_speed_m_s
 
 
 @pytest.mark.parametrize("airframe", sorted(AIRFRAMES))
@@ -172,4 +183,4 @@ def test_kinematic_acceleration_is_the_derivative_of_velocity(airframe: str) -> 
         (tr.a_down_m_s2, tr.v_down_m_s),
     ):
         assert np.abs(np.gradient(v, tr.t_s)[air] - a[air]).max() < 0.02
-        assert np.abs(a[tr.t_s >= tr.t_rest_s]).max() < 0.01
+        assert np.abs(a[tr.t_s >= tr.t_rest_s + 2.0]).max() < 0.01  # settled on the gear

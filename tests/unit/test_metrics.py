@@ -204,15 +204,18 @@ def test_recommendation_rule_and_tie_breaks() -> None:
     assert not r2.qualified and r2.index == 2  # fewest events (1), then lowest p95
 
 
-def test_parked_run_that_never_settles_uses_the_first_sample_and_flags_flying_at_end() -> None:
+def test_parked_run_that_never_settles_uses_the_first_sample_and_counts_flying_as_false() -> None:
     on_ground = np.ones(T.size, dtype=bool)
     truth = Truth(T, on_ground, np.zeros_like(on_ground), ~on_ground)  # rest never reached
     assert truth.t_landing_ref_s == 0.0
     blown = landed_when((0.0, 3.0))  # wind on the pitot: "flying" from 3 s to the end
-    m = run_metrics(truth, grid(blown, landed_when((0.0, 30))))
-    assert m.missed_landing.tolist() == [True, False]
+    never = landed_when()  # never landed at all
+    m = run_metrics(truth, grid(blown, landed_when((0.0, 30)), never))
+    # detected in time, then lost to the wind: false "flying" while parked, not a missed landing
+    assert m.missed_landing.tolist() == [False, False, True]
+    assert m.false_flying_count.tolist()[:2] == [1, 0]
     assert m.has_landing and not m.has_rest and not m.has_touchdown
-    assert m.false_flying_s == pytest.approx([27.0, 0.0])
+    assert m.false_flying_s[:2] == pytest.approx([27.0, 0.0])
 
 
 def test_delay_statistics_use_only_runs_with_a_touchdown() -> None:

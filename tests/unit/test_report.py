@@ -43,8 +43,8 @@ def test_headers_keep_the_users_grid_names_in_order() -> None:
         "LNDFW_AIRSPD_MAX",
     )
     assert agg[len(AGG_KEY_COLUMNS) + 2 :] == aggregate_columns()
-    runs = runs_header(("LNDFW_VELI_MAX",), ("wind_speed_m_s",))
-    assert runs[-1] == "draw_wind_speed_m_s"
+    runs = runs_header(("LNDFW_VELI_MAX",), ("wind_u10_m_s",))
+    assert runs[-1] == "draw_wind_u10_m_s"
     assert all(m in runs for m in POINT_METRICS)
 
 

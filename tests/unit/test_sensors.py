@@ -78,14 +78,15 @@ def test_error_at_speed_is_sigma_p_over_rho_v(sensor: str) -> None:
     assert abs(float(np.mean(err))) < 3 * expect / math.sqrt(err.size) + 1e-3
 
 
-def test_pitot_reduces_with_alpha_and_beta() -> None:
+def test_pitot_reads_the_flow_along_its_axis_with_the_sign() -> None:
     tr = constant_trace(15.0, 10.0)
     n = tr.n
-    tilted = tr.replace(alpha_rad=np.full(n, math.radians(60)), beta_rad=np.zeros(n))
+    # the simulator's pitot flow at 60 deg alpha is V cos(60 deg): half the dynamic pressure's root
+    tilted = tr.replace(pitot_flow_m_s=np.full(n, 15.0 * 0.5))
     cfg = SensorConfig(airspeed_sensor="ideal", pitot_offset_pa=0.0)
     dp = simulate_pitot(tilted, cfg, seed=0).dp_pa
     assert np.allclose(dp, 0.5 * 1.225 * (15.0 * 0.5) ** 2)
-    back = tr.replace(alpha_rad=np.full(n, math.pi))  # flow from behind reads negative
+    back = tr.replace(pitot_flow_m_s=np.full(n, -3.0))  # flow from behind reads negative
     assert np.all(simulate_pitot(back, cfg, seed=0).dp_pa < 0)
 
 
