@@ -332,3 +332,24 @@ def _meta(
         topic_rates_hz=rates,
         notes=tuple(notes),
     )
+
+
+def read_topic(
+    path: str | Path, topic: str, fields: tuple[str, ...], multi_id: int = 0
+) -> Topic:
+    """One logged topic's ``fields`` as a :class:`Topic` (times in s since the log start), for
+    studies that need more than the detector's inputs (throttle, raw sensors). Fields missing
+    from the log are an :class:`InputFileError` naming them."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputFileError(f"{p}: no such log file")
+    ulog = _open(p, False, [])
+    tables = {(d.name, d.multi_id): d.data for d in ulog.data_list}
+    data = tables.get((topic, multi_id))
+    if data is None:
+        raise InputFileError(f"{p}: topic {topic!r} (instance {multi_id}) is not in the log")
+    missing = [f for f in fields if f not in data]
+    if missing:
+        raise InputFileError(f"{p}: {topic} has no field(s) {', '.join(missing)}")
+    values = {f: np.asarray(data[f], dtype=np.float64) for f in fields}
+    return Topic(f"{topic}", _t(data, int(ulog.start_timestamp)), values)

@@ -73,23 +73,24 @@ HAND_SCENARIOS: tuple[str, ...] = ("approach", "hand_launch", "loiter", "ground_
 RUNWAY_SCENARIOS: tuple[str, ...] = ("approach", "runway_takeoff", "loiter", "ground_wind")
 
 #: IMU vibration measured in the bundled real log ``tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg``
-#: (RC F-16 on wheels, PX4 v1.11.3; ``fwland.study.calibration`` measures it and
-#: ``tests/integration/test_calibration.py`` checks these numbers against the log): the motor's
-#: share from standing with the motor at 14 % throttle and from the flight above 5 Hz, the ground's
-#: from the taxi and the takeoff roll (its surface, a grass strip or rough runway, is taken as the
-#: reference roughness 1, see ``SURFACE_ROUGHNESS``).
+#: (RC F-16 on wheels, PX4 v1.11.3), fitted by :func:`fwland.study.calibration.fit_vibration`
+#: (``tests/integration/test_calibration.py`` checks these numbers against the log): the motor's
+#: share from standing with the motor at 14 % throttle (0.14 m/s^2) and from the flight above
+#: 5 Hz at 43 % (0.35 m/s^2), the ground's from 1 s windows of the taxi and the takeoff roll
+#: (1.7 m/s^2 at 1.3 m/s, 2.9 at 7.7 m/s). Its surface (unknown; a grass strip or a rough
+#: runway) is the reference roughness 1 (``fwland.sim.scenarios.SURFACE_ROUGHNESS``).
 F16_LOG_VIBRATION = Vibration(
-    motor_m_s2=0.53,
-    motor_exponent=0.72,
-    ground_horizontal_m_s2=3.0,
-    ground_vertical_m_s2=7.0,
-    ground_speed_scale_m_s=1.5,
+    motor_m_s2=0.72,
+    motor_exponent=0.87,
+    ground_horizontal_m_s2=3.2,
+    ground_vertical_m_s2=7.2,
+    ground_speed_scale_m_s=1.75,
     gyro_rad_s_per_m_s2=0.08,
 )
 #: Assumption for the open pusher propellers on the two foam flying wings (no log of either):
 #: twice the F-16's (a ducted fan) motor vibration; the belly slide is shaken like the F-16's
 #: wheels on the same ground.
-FOAM_PUSHER_VIBRATION = dataclasses.replace(F16_LOG_VIBRATION, motor_m_s2=1.06)
+FOAM_PUSHER_VIBRATION = dataclasses.replace(F16_LOG_VIBRATION, motor_m_s2=1.44)
 
 
 @dataclass(frozen=True)

@@ -106,9 +106,9 @@ class SurfaceTurbulence:
     constant ``L_u / V``, lateral v and vertical w with ``L_u / 2V`` and ``L_w / 2V``, V the
     speed relative to the mean air (floored at :data:`MIN_TURBULENCE_SPEED_M_S`; the
     instantaneous airspeed would shorten the gusts and lengthen the lulls, biasing the mean).
-    Stationary intensities sigma_u,v,w from u* (module docstring), constant with height. The white noise is the seeded stream
-    ``surface_turbulence`` of the run, drawn once for the whole run (``n`` samples) so that a
-    sample's value does not depend on where the run stops.
+    Stationary intensities sigma_u,v,w from u* (module docstring), constant with height. The
+    white noise is the seeded stream ``surface_turbulence`` of the run, drawn once for the
+    whole run (``n`` samples) so that a sample's value does not depend on where the run stops.
     """
 
     def __init__(self, wind: Wind, z0_m: float, key: RunKey, n: int, dt_s: float) -> None:
