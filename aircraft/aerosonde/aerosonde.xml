@@ -298,43 +298,99 @@
       <description>attached-flow lift C_L0 + C_La a</description>
       <sum><value>0.23</value><product><value>5.61</value><property>aero/alpha-rad</property></product></sum>
     </function>
+    <function name="aero/fwland/CL-post-stall">
+      <description>post-stall lift, Viterna and Corrigan (1982): A1 sin 2a + A2 cos^2 a / sin a
+        (sin a floored at 0.05 in magnitude), A1 = C_Dmax / 2, C_Dmax = 1.11 + 0.018 AR = 1.3844,
+        A2 matched to 0.8 x the attached-flow C_L max at a0: a plateau, not a flat plate</description>
+      <sum>
+        <product><value>0.6922</value><sin><product><value>2</value><property>aero/alpha-rad</property></product></sin></product>
+        <product>
+          <value>0.1687</value>
+          <cos><property>aero/alpha-rad</property></cos><cos><property>aero/alpha-rad</property></cos>
+          <sin><property>aero/alpha-rad</property></sin>
+          <quotient>
+            <value>1</value>
+            <max>
+              <product><sin><property>aero/alpha-rad</property></sin><sin><property>aero/alpha-rad</property></sin></product>
+              <value>0.0025</value>
+            </max>
+          </quotient>
+        </product>
+      </sum>
+    </function>
     <function name="aero/fwland/CL-static">
-      <description>C_L(alpha) = (1-sigma)(C_L0 + C_La a) + sigma 2 sign(a) sin^2 a cos a</description>
+      <description>C_L(alpha) = (1-sigma)(C_L0 + C_La a) + sigma C_L,post-stall(a)</description>
       <sum>
         <product>
           <difference><value>1</value><property>aero/fwland/sigma</property></difference>
           <property>aero/fwland/CL-linear</property>
         </product>
         <product>
-          <property>aero/fwland/sigma</property><value>2</value>
-          <sin><property>aero/alpha-rad</property></sin>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <cos><property>aero/alpha-rad</property></cos>
+          <property>aero/fwland/sigma</property><property>aero/fwland/CL-post-stall</property>
         </product>
       </sum>
     </function>
-    <function name="aero/fwland/CL">
-      <description>C_L = C_L(alpha) + C_Lq q c/2V + C_Lde de</description>
+    <!-- Ground effect (docs/airframes.md), switched by fwland/aero/ground-effect (1 on, 0 off):
+         induced drag times phi = (16 h/b)^2 / (1 + (16 h/b)^2) (McCormick, "Aerodynamics,
+         Aeronautics and Flight Mechanics", 1995), lift times the ratio of Helmbold lift slopes
+         a(A/phi) / a(A), a(A) = A / (2 + sqrt(A^2 + 4)), A = 15.24; h = CG height. -->
+    <property value="1">fwland/aero/ground-effect</property>
+    <function name="aero/fwland/ge-phi">
+      <description>induced-drag factor in ground effect (1 far from the ground or switched off)</description>
       <sum>
-        <property>aero/fwland/CL-static</property>
+        <value>1</value>
+        <product>
+          <property>fwland/aero/ground-effect</property>
+          <difference>
+            <quotient>
+              <product><value>256</value><property>aero/h_b-cg-ft</property><property>aero/h_b-cg-ft</property></product>
+              <sum><value>1</value><product><value>256</value><property>aero/h_b-cg-ft</property><property>aero/h_b-cg-ft</property></product></sum>
+            </quotient>
+            <value>1</value>
+          </difference>
+        </product>
+      </sum>
+    </function>
+    <function name="aero/fwland/ge-lift">
+      <description>lift factor in ground effect: Helmbold slope at the effective aspect ratio A/phi over the slope at A</description>
+      <quotient>
+        <quotient>
+          <quotient><value>15.2445</value><max><property>aero/fwland/ge-phi</property><value>0.05</value></max></quotient>
+          <sum>
+            <value>2</value>
+            <pow>
+              <sum>
+                <pow><quotient><value>15.2445</value><max><property>aero/fwland/ge-phi</property><value>0.05</value></max></quotient><value>2</value></pow>
+                <value>4</value>
+              </sum>
+              <value>0.5</value>
+            </pow>
+          </sum>
+        </quotient>
+        <value>0.877375</value>
+      </quotient>
+    </function>
+    <function name="aero/fwland/CL">
+      <description>C_L = C_L(alpha) k_ge + C_Lq q c/2V + C_Lde de</description>
+      <sum>
+        <product><property>aero/fwland/CL-static</property><property>aero/fwland/ge-lift</property></product>
         <product><value>7.95</value><property>aero/ci2vel</property><property>velocities/q-aero-rad_sec</property></product>
         <product><value>0.13</value><property>fcs/elevator-pos-rad</property></product>
       </sum>
     </function>
     <function name="aero/fwland/CD">
-      <description>C_D = C_Dp + (C_L0 + C_La a)^2/(pi e AR) + C_Dde |de| + sigma 2|sin a|^3, pi e AR = 43.10</description>
+      <description>C_D = C_Dp + (C_L0 + C_La a)^2/(pi e AR) + C_Dde |de| + sigma C_Dmax sin^2 a, pi e AR = 43.10</description>
       <sum>
         <value>0.043</value>
         <quotient>
-          <product><property>aero/fwland/CL-linear</property><property>aero/fwland/CL-linear</property></product>
+          <product><property>aero/fwland/CL-linear</property><property>aero/fwland/CL-linear</property><property>aero/fwland/ge-phi</property></product>
           <value>43.10</value>
         </quotient>
         <product><value>0.0135</value><abs><property>fcs/elevator-pos-rad</property></abs></product>
         <product>
-          <property>aero/fwland/sigma</property><value>2</value>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
+          <property>aero/fwland/sigma</property><value>1.3844</value>
+          <sin><property>aero/alpha-rad</property></sin>
+          <sin><property>aero/alpha-rad</property></sin>
         </product>
       </sum>
     </function>

@@ -20,6 +20,7 @@ Errors: :class:`~fwland.sim.errors.SimulationDiverged` (NaN or blow-up) and
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 from fwland.core import seeding
 from fwland.core.trace import Trace
@@ -51,9 +52,16 @@ CONTROL_HZ = 100.0
 
 
 def simulate(
-    draw: ScenarioDraw, *, rate_hz: float = 200.0, timeout_s: float | None = None
+    draw: ScenarioDraw,
+    *,
+    rate_hz: float = 200.0,
+    timeout_s: float | None = None,
+    model_properties: Mapping[str, float] | None = None,
 ) -> Trace:
     """Fly ``draw`` in a fresh JSBSim instance and return its trace sampled at ``rate_hz``.
+
+    ``model_properties``: JSBSim properties of the model written before the flight (studies,
+    e.g. ``{"fwland/aero/ground-effect": 0.0}`` to fly without ground effect).
 
     Deterministic: the same draw gives a bit-identical trace in any process. Raises
     :class:`~fwland.sim.errors.SimulationDiverged` on NaN/blow-up and
@@ -76,6 +84,8 @@ def simulate(
     plan = plan_flight(sess, draw, PlanContext(dt * div, rate_hz, vibration))
     n_max = math.ceil(plan.t_max_s * rate_hz) + 1
     plan.pilot.va_min_m_s = 1.1 * af.stall_speed_m_s
+    for name, value in (model_properties or {}).items():
+        sess.set(name, value)
     initialise(sess, plan.init)
     set_environment(sess, wind, surface)
     for _ in range(round(plan.preroll_s * rate_hz * sub)):

@@ -28,6 +28,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
 import pytest
 
 from fwland.sim.airframes import (
@@ -362,3 +363,29 @@ def test_ground_friction_factor_scales_the_sliding_mu_of_every_contact() -> None
         if vg < 0.05:
             break
     assert dist == pytest.approx(v0**2 / (2 * mu * G_M_S2), rel=0.1)
+
+
+def static_cl(af: Airframe, alpha_deg: float) -> float:
+    """``aero/fwland/CL-static`` of the model at ``alpha_deg`` (initial condition in the air)."""
+    fdm = new_fdm(af)
+    fdm["ic/h-agl-ft"] = 300.0
+    fdm["ic/vt-fps"] = af.cruise_speed_m_s / FT_M
+    fdm["ic/alpha-deg"] = alpha_deg
+    fdm.run_ic()
+    return float(fdm["aero/fwland/CL-static"])
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_post_stall_lift_is_a_plateau_not_a_flat_plate(name: str) -> None:
+    """Real wings keep most of their lift past the stall (a sin 2a-shaped plateau, Viterna and
+    Corrigan 1982); the flat plate the blend used to fall to lost 73 % between 12.7 and 20 deg."""
+    af = get_airframe(name)
+    cl = {a: static_cl(af, a) for a in (5.0, 12.7, 20.0, 30.0, 40.0)}
+    cl_max = max(static_cl(af, a) for a in np.arange(8.0, 18.0, 0.5))
+    assert cl[20.0] / cl[12.7] > 0.65
+    for a in (20.0, 30.0, 40.0):
+        assert 0.6 * cl_max < cl[a] < 0.9 * cl_max, (a, cl[a], cl_max)
+    assert cl[5.0] < cl[12.7]  # attached flow below the stall
+    # the 1 g stall speed this C_L max predicts is the measured one
+    v = math.sqrt(2 * af.weight_n / (1.225 * af.wing_area_m2 * cl_max))
+    assert v == pytest.approx(af.stall_speed_m_s, rel=0.04)
