@@ -83,9 +83,10 @@ def _progress_bar(enabled: bool) -> tuple[Any, Any]:
 @click.option(
     "--airspeed-path",
     type=click.Choice(AIRSPEED_PATH_CHOICES),
-    default="kalman",
+    default="both",
     show_default=True,
-    help="Airspeed estimate fed to the detector.",
+    help="Airspeed estimate fed to the detector: px4 (PX4's own chain, stock firmware), "
+    "kalman (fwland's filter) or both (a recommendation and .params file for each).",
 )
 @click.option(
     "--sensor", default="ms4525", show_default=True, help="Airspeed sensor: ms4525, sdp33 or ideal."

@@ -334,9 +334,7 @@ def _meta(
     )
 
 
-def read_topic(
-    path: str | Path, topic: str, fields: tuple[str, ...], multi_id: int = 0
-) -> Topic:
+def read_topic(path: str | Path, topic: str, fields: tuple[str, ...], multi_id: int = 0) -> Topic:
     """One logged topic's ``fields`` as a :class:`Topic` (times in s since the log start), for
     studies that need more than the detector's inputs (throttle, raw sensors). Fields missing
     from the log are an :class:`InputFileError` naming them."""

@@ -31,7 +31,13 @@ from fwland.study import checks
 from fwland.study.executors import EXECUTOR_KINDS
 
 #: Scenario families run when none are given (each airframe runs those it supports).
-DEFAULT_SCENARIOS: tuple[str, ...] = ("approach", "hand_launch", "loiter", "ground_wind")
+DEFAULT_SCENARIOS: tuple[str, ...] = (
+    "approach",
+    "hand_launch",
+    "runway_takeoff",
+    "loiter",
+    "ground_wind",
+)
 #: Monte Carlo draws per airframe and scenario of the default study.
 DEFAULT_RUNS = 40
 #: Default grid axes: name -> (lowest, highest, step), clipped to the profile's range.
@@ -62,7 +68,7 @@ class SweepConfig:
     set_values: Mapping[str, float] = field(default_factory=dict)
     params_file: str | None = None
     profile: str = DEFAULT_PROFILE
-    airspeed_path: str = "kalman"
+    airspeed_path: str = "both"
     sensor: str = "ms4525"
     seed: int = 0
     jobs: int | None = None
@@ -184,7 +190,7 @@ def _check_scenarios(config: SweepConfig, airframes: Sequence[str]) -> dict[str,
         list_command="fwland airframes",
     )
     out = {af: tuple(s for s in wanted if s in get_airframe(af).scenarios) for af in airframes}
-    for sc in wanted:
+    for sc in wanted if config.scenarios else ():  # the defaults: each airframe flies its own
         if not any(sc in s for s in out.values()):
             raise FwlandError(
                 f"--scenario {sc}: none of the airframes {', '.join(airframes)} flies it "
@@ -264,7 +270,8 @@ def plan_sweep(config: SweepConfig) -> SweepPlan:
         kinds.append("px4_default")
         default_index = len(points) - 1
     out_dir = checks.check_output_dir(config.output_dir)
-    paths = ("kalman", "px4") if config.airspeed_path == "both" else (config.airspeed_path,)
+    # px4 first: the chain stock firmware runs is the primary recommendation
+    paths = ("px4", "kalman") if config.airspeed_path == "both" else (config.airspeed_path,)
     return SweepPlan(
         config,
         tuple(airframes),

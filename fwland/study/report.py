@@ -11,7 +11,10 @@ Per airframe, in the output directory:
 - ``<airframe>.json``: versions, settings, command line, time, recommendation and rule. It is
   the completion marker: written last (see :mod:`fwland.io.atomic`).
 - ``<airframe>_<path>_<metric>.png``: heat maps over the two swept parameters.
-- ``<airframe>_recommended.params``: the recommended values, loadable in QGroundControl.
+- ``<airframe>_recommended_<path>_airspeed.params``: the recommended values per airspeed path,
+  loadable in QGroundControl; ``px4`` is what stock firmware runs (PX4's own airspeed chain),
+  ``kalman`` only fits a vehicle whose airspeed is filtered like fwland's Kalman path. Each file
+  says so in its first comment lines.
 
 The tables and their number formats are :mod:`fwland.study.report_tables`, the heat maps
 :mod:`fwland.study.report_figures`. Grid columns use the names the user gave
@@ -32,11 +35,11 @@ from typing import Any
 import numpy as np
 
 from fwland import __version__
-from fwland.core.params import canonical_name
-from fwland.io.atomic import atomic_open, atomic_path, atomic_write_text
+from fwland.core.params import canonical_name, make_params
+from fwland.io.atomic import atomic_open, atomic_write_text
 from fwland.io.csvformat import fmt_int, fmt_metric, fmt_value
 from fwland.io.jsonsafe import json_safe
-from fwland.io.paramsfile import read_params_file, write_params_file
+from fwland.io.paramsfile import format_params_text, read_params_file
 from fwland.metrics.definitions import POINT_METRICS, RUN_FLAGS
 from fwland.sim.draws import draw_columns
 from fwland.study.aggregate import Aggregator
@@ -51,7 +54,7 @@ from fwland.study.report_tables import (
     point_cells,
     runs_header,
 )
-from fwland.study.worker import record_metrics
+from fwland.study.worker import RUN_FACTS, record_metrics
 
 
 def write_json(path: Path, meta: Mapping[str, Any]) -> None:
@@ -59,16 +62,42 @@ def write_json(path: Path, meta: Mapping[str, Any]) -> None:
     atomic_write_text(path, json.dumps(json_safe(meta), indent=2, sort_keys=False) + "\n")
 
 
+#: First comment lines of each path's .params file: which airspeed path it is for.
+PARAMS_HEADERS: Mapping[str, tuple[str, ...]] = {
+    "px4": (
+        "# fwland recommendation for the px4 airspeed path: PX4's own airspeed chain, what",
+        "# stock firmware runs. Use this file unless your vehicle filters its airspeed before",
+        "# the land detector.",
+    ),
+    "kalman": (
+        "# fwland recommendation for the kalman airspeed path: airspeed filtered with the IMU",
+        "# (fwland's Kalman filter), NOT what stock PX4 runs; for stock firmware use the",
+        "# *_recommended_px4_airspeed.params file instead.",
+    ),
+}
+
+
+def recommended_params_name(airframe: str, airspeed_path: str) -> str:
+    """File name of the recommendation for one airspeed path (the path is in the name)."""
+    return f"{airframe}_recommended_{airspeed_path}_airspeed.params"
+
+
 def write_recommended_params(
-    path: Path, values: Mapping[str, float], base_file: str | None, profile: str
+    path: Path,
+    values: Mapping[str, float],
+    base_file: str | None,
+    profile: str,
+    header: Sequence[str] = (),
 ) -> None:
-    """``values`` (PX4 names of the profile) as a QGC .params file, via fwland.core.params.
+    """``values`` (PX4 names of the profile) as a QGC .params file, via fwland.core.params,
+    with ``header`` comment lines first (QGroundControl skips ``#`` lines).
 
     With ``base_file`` (the user's ``--params``) every line of it is kept, values replaced.
     """
     base = read_params_file(base_file, profile) if base_file else None
-    with atomic_path(path) as tmp:
-        write_params_file(tmp, dict(values), base=base, profile=profile)
+    make_params(profile, dict(values))  # validate before touching the disk
+    text = format_params_text(dict(values), base, profile=profile)
+    atomic_write_text(path, "".join(f"{line}\n" for line in header) + text)
 
 
 def draw_keys_for(plan: SweepPlan, airframe: str) -> tuple[str, ...]:
@@ -116,7 +145,7 @@ def _write_runs(
         for i, (v, k) in enumerate(zip(plan.point_values, plan.point_kinds, strict=True))
     ]
     with atomic_open(path) as f:
-        table = CsvTable(f, runs_header(plan.grid_names, draw_keys))
+        table = CsvTable(f, runs_header(plan.grid_names, draw_keys, RUN_FACTS))
         for key, rec in records:
             _af, scenario, draw_index = key.split("/")
             ok = rec["status"] == "ok"
@@ -131,6 +160,8 @@ def _write_runs(
                 "failure_reason": str(rec["failure_reason"]),
                 **{f: fmt_value(bool(rec.get("flags", {}).get(f, False))) for f in RUN_FLAGS},
             }
+            facts = rec.get("facts", {})
+            fixed.update({f"fact_{k}": fmt_metric(facts.get(k, math.nan)) for k in RUN_FACTS})
             draw = rec.get("draw", {})
             fixed.update({f"draw_{k}": fmt_value(draw.get(k)) for k in draw_keys})
             for p in plan.airspeed_paths:
@@ -276,14 +307,16 @@ def _write_airframe(
                 }
             )
     files.insert(0, agg_path)
-    params_path = out_dir / f"{airframe}_recommended.params"
-    write_recommended_params(
-        params_path,
-        _recommended_values(plan, recs[plan.airspeed_paths[0]].index),
-        plan.config.params_file,
-        plan.config.profile,
-    )
-    files.append(params_path)
+    for p in plan.airspeed_paths:
+        params_path = out_dir / recommended_params_name(airframe, p)
+        write_recommended_params(
+            params_path,
+            _recommended_values(plan, recs[p].index),
+            plan.config.params_file,
+            plan.config.profile,
+            header=PARAMS_HEADERS[p],
+        )
+        files.append(params_path)
     json_path = out_dir / f"{airframe}.json"
     write_json(json_path, _sidecar(plan, airframe, summaries, failures, files))
     files.append(json_path)
@@ -325,6 +358,8 @@ def _sidecar(
         "failed_runs": dict(failures),
         "heatmaps": heatmap_note(plan),
         "recommendation": list(summaries),
-        "recommended_params_from": plan.airspeed_paths[0],
+        "recommended_params_files": {
+            p: recommended_params_name(airframe, p) for p in plan.airspeed_paths
+        },
         "files": [p.name for p in files],
     }

@@ -49,13 +49,16 @@ def aggregate_header(grid_names: Sequence[str]) -> tuple[str, ...]:
     return (*AGG_KEY_COLUMNS, *grid_names, *aggregate_columns())
 
 
-def runs_header(grid_names: Sequence[str], draw_keys: Sequence[str]) -> tuple[str, ...]:
+def runs_header(
+    grid_names: Sequence[str], draw_keys: Sequence[str], fact_keys: Sequence[str] = ()
+) -> tuple[str, ...]:
     """Columns of ``<airframe>_runs.csv``."""
     return (
         *RUN_KEY_COLUMNS,
         *grid_names,
         *RUN_STATUS_COLUMNS,
         *POINT_METRICS,
+        *(f"fact_{k}" for k in fact_keys),
         *(f"draw_{k}" for k in draw_keys),
     )
 

@@ -37,6 +37,21 @@ from fwland.study.faults import maybe_inject
 from fwland.study.plan import SimTask
 from fwland.study.tasks import TaskFailure
 
+#: Measured facts of a flight (its ``events.json`` meta) kept per run in the run store and in
+#: ``<airframe>_runs.csv`` as ``fact_<name>``: the rocking after rest, the release and lift-off
+#: airspeeds, the touchdown sink rate (nan where the flight has none).
+RUN_FACTS: tuple[str, ...] = (
+    "rocking_p95_rad_s",
+    "release_airspeed_m_s",
+    "liftoff_airspeed_m_s",
+    "touchdown_sink_m_s",
+)
+
+
+def run_facts(trace: Trace) -> dict[str, float]:
+    """The :data:`RUN_FACTS` of a flight, floats (nan where absent)."""
+    return {k: float(trace.meta.get(k, float("nan"))) for k in RUN_FACTS}
+
 
 def metrics_record(m: RunMetrics) -> dict[str, list[float]]:
     """Per-point metric arrays as plain float lists (exact in JSON)."""
@@ -107,7 +122,7 @@ def run_sim_point(task: SimTask) -> dict[str, Any]:
     base, points = _points(task.profile, task.base_values, task.grid_names, task.point_values)
     run = task.run
     trace = simulate(draw_scenario(run.airframe, run.scenario, run.seed, run.draw_index))
-    out: dict[str, Any] = {"flags": {}, "metrics": {}}
+    out: dict[str, Any] = {"flags": {}, "metrics": {}, "facts": run_facts(trace)}
     for path in task.airspeed_paths:
         m = evaluate_trace(
             trace,

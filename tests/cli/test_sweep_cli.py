@@ -35,12 +35,19 @@ def test_sweep_writes_reports_and_prints_summary(tmp_path: Path) -> None:
     res = CliRunner().invoke(cli, [*ARGS, "-o", str(out)])
     assert res.exit_code == 0, res.output
     names = {p.name for p in out.iterdir()}
-    assert {"zagi.csv", "zagi_runs.csv", "zagi.json", "zagi_recommended.params"} <= names
-    assert {"zagi_kalman_landing_delay_p95_s.png", "zagi_kalman_false_landed_rate.png"} <= names
+    # both airspeed paths by default, each with its own, unmistakably named .params file
+    params = {"zagi_recommended_px4_airspeed.params", "zagi_recommended_kalman_airspeed.params"}
+    assert {"zagi.csv", "zagi_runs.csv", "zagi.json", *params} <= names
+    assert "zagi_recommended.params" not in names
+    assert {"zagi_kalman_landing_delay_p95_s.png", "zagi_px4_false_landed_rate.png"} <= names
+    px4 = (out / "zagi_recommended_px4_airspeed.params").read_text()
+    kalman = (out / "zagi_recommended_kalman_airspeed.params").read_text()
+    assert px4.startswith("# fwland recommendation for the px4 airspeed path")
+    assert "NOT what stock PX4 runs" in kalman
     header = (out / "zagi.csv").read_text().splitlines()[0].split(",")
     assert "LNDFW_VELI_MAX" in header and "LNDFW_XYACC_MAX" not in header  # the user's name
     assert "recommended" in res.output and "PX4 default" in res.output
-    assert "rule (zagi/kalman): " in res.output
+    assert "zagi/px4" in res.output and "zagi/kalman" in res.output
 
 
 def test_quiet_prints_nothing(tmp_path: Path) -> None:

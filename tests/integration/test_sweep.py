@@ -105,7 +105,9 @@ def test_sidecar_names_rule_versions_and_recommendation(small_sweeps: tuple[Path
     rec = meta["recommendation"][0]
     assert "zero observed false disarms" in rec["rule"]
     assert set(rec["recommended"]["values"]) == {"LNDFW_AIRSPD_MAX", "LNDFW_VELI_MAX"}
-    params = (small_sweeps[0] / "skywalker_x8_recommended.params").read_text().splitlines()
+    assert meta["recommended_params_files"][rec["airspeed_path"]].endswith("_airspeed.params")
+    name = meta["recommended_params_files"][rec["airspeed_path"]]
+    params = (small_sweeps[0] / name).read_text().splitlines()
     data = [line.split("\t") for line in params if line and not line.startswith("#")]
     assert {d[2] for d in data} >= {"LNDFW_AIRSPD_MAX", "LNDFW_XYACC_MAX"}  # firmware names
     assert all(len(d) == 5 and d[:2] == ["1", "1"] for d in data)
