@@ -6,7 +6,9 @@ once (:func:`fwland.study.worker.evaluate_trace`, PX4 defaults otherwise):
 
 - throw strength: ``release_speed_factor`` (release airspeed / stall speed) 0.4 .. 1.4;
 - handling: ``carrying`` / ``tilting`` / ``run_up`` at intensity 0 .. 1 (launch detection off,
-  so no clamp protects the landed state), 6 s in the hand.
+  so no clamp protects the landed state), 6 s in the hand, with the motor stopped until the
+  throw (``motor_in_hand_s`` 0) and running at full throttle for the last 4 s in the hand (its
+  vibration reaches the detector's F_acc, docs/sensors.md).
 
 Writes ``<out>/hand_launch_study.csv`` (one row per flight x VELI_MAX) and
 ``<out>/hand_launch_study.png`` (takeoff delay vs throw strength; premature takeoffs vs
@@ -36,6 +38,7 @@ from fwland.study.worker import evaluate_trace
 
 THROW_FACTORS = (0.4, 0.6, 0.8, 1.0, 1.2, 1.4)
 HANDLING_MODES = ("carrying", "tilting", "run_up")
+MOTOR_IN_HAND_S = (0.0, 4.0)
 INTENSITIES = (0.0, 0.25, 0.5, 0.75, 1.0)
 PLOT_VELI = (2.0, 4.0, 6.0, 8.0, 14.0, 22.0, 30.0)  # the CSV has every value
 COLUMNS = (
@@ -44,6 +47,7 @@ COLUMNS = (
     "release_speed_factor",
     "handling_mode",
     "handling_intensity",
+    "motor_in_hand_s",
     "LNDFW_VELI_MAX",
     "failed_launch",
     "takeoff_delay_s",
@@ -68,19 +72,21 @@ def flights(airframe: str) -> list[tuple[str, dict[str, Any]]]:
     out: list[tuple[str, dict[str, Any]]] = []
     for f in THROW_FACTORS:
         out.append(("throw", {"release_speed_factor": f}))
-    for mode in HANDLING_MODES:
-        for x in INTENSITIES:
-            out.append(
-                (
-                    "handling",
-                    {
-                        "handling_mode": mode,
-                        "handling_intensity": x,
-                        "hold_duration_s": 6.0,
-                        "launch_detection_on": False,
-                    },
+    for motor in MOTOR_IN_HAND_S:
+        for mode in HANDLING_MODES:
+            for x in INTENSITIES:
+                out.append(
+                    (
+                        "handling",
+                        {
+                            "handling_mode": mode,
+                            "handling_intensity": x,
+                            "hold_duration_s": 6.0,
+                            "launch_detection_on": False,
+                            "motor_in_hand_s": motor,
+                        },
+                    )
                 )
-            )
     return out
 
 
@@ -100,7 +106,7 @@ def run_study(profile: str) -> list[dict[str, str]]:
                 trace,
                 points,
                 sensor=SensorConfig(),
-                airspeed_path="kalman",
+                airspeed_path="px4",
                 profile=profile,
                 seed=0,
             )
@@ -112,6 +118,7 @@ def run_study(profile: str) -> list[dict[str, str]]:
                         "release_speed_factor": fmt_value(drawn["release_speed_factor"]),
                         "handling_mode": str(drawn["handling_mode"]),
                         "handling_intensity": fmt_value(drawn["handling_intensity"]),
+                        "motor_in_hand_s": fmt_value(drawn["motor_in_hand_s"]),
                         "LNDFW_VELI_MAX": fmt_value(v),
                         "failed_launch": fmt_value(bool(trace.failed_launch)),
                         "takeoff_delay_s": fmt_metric(m.takeoff_delay_s[i]),
@@ -202,6 +209,16 @@ def headline(rows: list[dict[str, str]]) -> list[str]:
         for v in sorted({float(r["LNDFW_VELI_MAX"]) for r in mine}):
             sel = [r for r in mine if float(r["LNDFW_VELI_MAX"]) == v]
             prem = [r["premature_takeoff"] == "1" for r in sel if r["experiment"] == "handling"]
+            for motor in MOTOR_IN_HAND_S:
+                pm = [
+                    r["premature_takeoff"] == "1"
+                    for r in sel
+                    if r["experiment"] == "handling" and float(r["motor_in_hand_s"]) == motor
+                ]
+                state = "running" if motor > 0 else "stopped"
+                lines.append(
+                    f"{af}_veli_{v:g}_premature_takeoff_rate_motor_{state}: {np.mean(pm):.3f}"
+                )
             delays = [
                 float(r["takeoff_delay_s"])
                 for r in sel

@@ -324,40 +324,76 @@
          Aeronautics and Flight Mechanics", 1995), lift times the ratio of Helmbold lift slopes
          a(A/phi) / a(A), a(A) = A / (2 + sqrt(A^2 + 4)), A = 5.88; h = CG height. -->
     <property value="1">fwland/aero/ground-effect</property>
+    <function name="aero/fwland/ge-phi-table">
+      <description>phi(h/b) = (16 h/b)^2 / (1 + (16 h/b)^2), tabulated (clamped beyond the ends)</description>
+      <table>
+        <independentVar>aero/h_b-cg-ft</independentVar>
+        <tableData>
+            0.0    0.0000
+            0.01   0.0250
+            0.02   0.0929
+            0.03   0.1873
+            0.04   0.2906
+            0.05   0.3902
+            0.06   0.4796
+            0.08   0.6210
+            0.1    0.7191
+            0.125  0.8000
+            0.15   0.8521
+            0.2    0.9110
+            0.25   0.9412
+            0.3    0.9584
+            0.4    0.9762
+            0.5    0.9846
+            0.75   0.9931
+            1.0    0.9961
+        </tableData>
+      </table>
+    </function>
     <function name="aero/fwland/ge-phi">
-      <description>induced-drag factor in ground effect (1 far from the ground or switched off)</description>
+      <description>induced-drag factor in ground effect (1 when switched off)</description>
+      <sum>
+        <value>1</value>
+        <product>
+          <property>fwland/aero/ground-effect</property>
+          <difference><property>aero/fwland/ge-phi-table</property><value>1</value></difference>
+        </product>
+      </sum>
+    </function>
+    <function name="aero/fwland/ge-lift">
+      <description>lift factor in ground effect: Helmbold slope a(A/max(phi, 0.05)) / a(A), tabulated</description>
       <sum>
         <value>1</value>
         <product>
           <property>fwland/aero/ground-effect</property>
           <difference>
-            <quotient>
-              <product><value>256</value><property>aero/h_b-cg-ft</property><property>aero/h_b-cg-ft</property></product>
-              <sum><value>1</value><product><value>256</value><property>aero/h_b-cg-ft</property><property>aero/h_b-cg-ft</property></product></sum>
-            </quotient>
+            <table>
+              <independentVar>aero/h_b-cg-ft</independentVar>
+              <tableData>
+            0.0    1.3729
+            0.01   1.3729
+            0.02   1.3530
+            0.03   1.3103
+            0.04   1.2652
+            0.05   1.2233
+            0.06   1.1871
+            0.08   1.1323
+            0.1    1.0960
+            0.125  1.0672
+            0.15   1.0492
+            0.2    1.0292
+            0.25   1.0192
+            0.3    1.0135
+            0.4    1.0077
+            0.5    1.0050
+            0.75   1.0022
+            1.0    1.0013
+              </tableData>
+            </table>
             <value>1</value>
           </difference>
         </product>
       </sum>
-    </function>
-    <function name="aero/fwland/ge-lift">
-      <description>lift factor in ground effect: Helmbold slope at the effective aspect ratio A/phi over the slope at A</description>
-      <quotient>
-        <quotient>
-          <quotient><value>5.8800</value><max><property>aero/fwland/ge-phi</property><value>0.05</value></max></quotient>
-          <sum>
-            <value>2</value>
-            <pow>
-              <sum>
-                <pow><quotient><value>5.8800</value><max><property>aero/fwland/ge-phi</property><value>0.05</value></max></quotient><value>2</value></pow>
-                <value>4</value>
-              </sum>
-              <value>0.5</value>
-            </pow>
-          </sum>
-        </quotient>
-        <value>0.716127</value>
-      </quotient>
     </function>
     <function name="aero/fwland/CL">
       <description>C_L = C_L(alpha) k_ge + C_Lq q c/2V + C_Lde de</description>

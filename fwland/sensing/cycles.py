@@ -161,17 +161,40 @@ def build_detector_inputs(
     seed: int,
     params: ParamSet | None = None,
 ) -> DetectorInputs:
-    """The SPEC 9.1 detector-cycle table of one simulated run at the profile's rate."""
+    """The detector-cycle table (docs/file-formats.md) of one simulated run at the profile's
+    rate."""
+    return build_detector_inputs_paths(
+        trace,
+        sensor=sensor,
+        airspeed_paths=(airspeed_path,),
+        profile=profile,
+        seed=seed,
+        params=params,
+    )[airspeed_path]
+
+
+def build_detector_inputs_paths(
+    trace: Trace,
+    *,
+    sensor: SensorConfig,
+    airspeed_paths: tuple[str, ...],
+    profile: str,
+    seed: int,
+    params: ParamSet | None = None,
+) -> dict[str, DetectorInputs]:
+    """:func:`build_detector_inputs` for several airspeed paths of the same run: the IMU,
+    velocity and launch input are computed once (they do not depend on the path)."""
+    for path in airspeed_paths:
+        check_airspeed_path(path)
     t = cycle_times(trace, get_profile(profile).rate_hz)
     sensor = effective_sensor(trace, sensor)
     imu = simulate_imu(trace, sensor, seed=seed)
     vel = simulate_velocity(trace, sensor, seed=seed)
-    air = estimate_airspeed(trace, sensor, airspeed_path, seed=seed, imu=imu)
     # the first cycle is the first trace sample
     idx = np.maximum(hold_index(trace.t_s, t, tolerance_s=CLOCK_TOLERANCE_S), 0)
     armed = np.asarray(trace.armed[idx], dtype=bool)
     no_pub = math.nan if sensor.fault == "no_sensor" else 0.0  # PX4's zero-initialised topic
-    cols = {
+    shared = {
         "t_s": t,
         "armed": armed,
         "vx_m_s": vel.v_north_m_s[idx],
@@ -179,8 +202,6 @@ def build_detector_inputs(
         "vz_m_s": vel.v_down_m_s[idx],
         "v_xy_valid": vel.v_xy_valid[idx],
         "lpos_age_s": np.zeros(t.size),
-        "airspeed_m_s": hold(air.t_s, air.tas_m_s, t, no_pub, tolerance_s=CLOCK_TOLERANCE_S),
-        "airspeed_valid": hold(air.t_s, air.valid, t, False, tolerance_s=CLOCK_TOLERANCE_S),
         "ax_m_s2": imu.f_x_m_s2[idx],
         "ay_m_s2": imu.f_y_m_s2[idx],
         "az_m_s2": imu.f_z_m_s2[idx],
@@ -191,4 +212,11 @@ def build_detector_inputs(
         "runway_clamp": np.asarray(trace.runway_clamp[idx], dtype=bool)
         & get_profile(profile).launch_clamp,
     }
-    return DetectorInputs.from_columns(cols)
+    out: dict[str, DetectorInputs] = {}
+    for path in airspeed_paths:
+        air = estimate_airspeed(trace, sensor, path, seed=seed, imu=imu)
+        cols = dict(shared)
+        cols["airspeed_m_s"] = hold(air.t_s, air.tas_m_s, t, no_pub, tolerance_s=CLOCK_TOLERANCE_S)
+        cols["airspeed_valid"] = hold(air.t_s, air.valid, t, False, tolerance_s=CLOCK_TOLERANCE_S)
+        out[path] = DetectorInputs.from_columns(cols)
+    return out

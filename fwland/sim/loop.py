@@ -32,7 +32,12 @@ from fwland.sim.session import (
     Commands,
     Session,
 )
-from fwland.sim.world import SurfaceTurbulence, log_law_factor, turbulence_weights
+from fwland.sim.world import (
+    JSBSIM_TURBULENCE_FLOOR_M,
+    REFERENCE_HEIGHT_M,
+    TURBULENCE_FADE_TOP_M,
+    SurfaceTurbulence,
+)
 
 
 @dataclass(frozen=True)
@@ -47,6 +52,7 @@ class WindInputs:
     to_north: float
     to_east: float
     turbulence: SurfaceTurbulence | None
+    w20_fps: float = 0.0  # JSBSim's Milspec 20 ft wind (0: its turbulence is off)
 
 
 #: Rest (docs/scenarios.md; also the truth's rest, :mod:`fwland.sim.record`): translation only.
@@ -95,7 +101,12 @@ def fly(
     gust = wind.gust_m_s
     gusty = bool(np.any(gust != 0.0))
     turb = wind.turbulence
-    z0, to_n, to_e = wind.z0_m, wind.to_north, wind.to_east
+    z0, to_n, to_e, u10 = wind.z0_m, wind.to_north, wind.to_east, wind.u10_m_s
+    z0_eps = 1.0001 * z0  # as the fwland world system: never exactly zero
+    inv_ln = 1.0 / math.log(REFERENCE_HEIGHT_M / z0)
+    inv_fade = 1.0 / (TURBULENCE_FADE_TOP_M - JSBSIM_TURBULENCE_FLOOR_M)
+    w_jsb_prev = -1.0
+    last_gust = (0.0, 0.0, 0.0)  # JSBSim's gust inputs start at zero
     launch = plan.launch
     f_scale = LBF_N / (sess.get("inertia/mass-slugs") * SLUG_KG)  # as sim.record's f_*
     deadline = math.inf if timeout_s is None else time.perf_counter() + timeout_s
@@ -163,23 +174,31 @@ def fly(
             hand_live = pilot.held
         if gusty or turb is not None:
             h = row[2] * FT_M
-            factor = log_law_factor(h, z0)
+            factor = inv_ln * math.log((h if h > z0_eps else z0_eps) / z0)
             g_n = g_e = g_d = 0.0
             if gusty:
                 g = gust[i] * factor
                 g_n, g_e = g * to_n, g * to_e
             if turb is not None:
-                w_own = turbulence_weights(h)[1]
-                if w_own > 0.0:
+                # JSBSim's Milspec above 20 ft, fwland's own below 10 ft, cross-faded between
+                s_f = (h - JSBSIM_TURBULENCE_FLOOR_M) * inv_fade
+                w_jsb = 1.0 if s_f >= 1.0 else 0.0 if s_f <= 0.0 else math.sqrt(s_f)
+                if w_jsb != w_jsb_prev:
+                    cmd.w20(wind.w20_fps * w_jsb)
+                    w_jsb_prev = w_jsb
+                if w_jsb < 1.0:
+                    w_own = math.sqrt(1.0 - w_jsb * w_jsb)
                     # speed through the frozen field: relative to the mean air, not to the
                     # gusts themselves (that would bias the process towards lulls)
-                    u_mean = wind.u10_m_s * factor
+                    u_mean = u10 * factor
                     v_rel = math.hypot(row[7] * FT_M - u_mean * to_n, row[8] * FT_M - u_mean * to_e)
                     tn, te, td = turb.step(i, h, v_rel)
                     g_n, g_e, g_d = g_n + w_own * tn, g_e + w_own * te, w_own * td
-            cmd.gust_n(g_n / FT_M)
-            cmd.gust_e(g_e / FT_M)
-            cmd.gust_d(g_d / FT_M)
+            if g_n != last_gust[0] or g_e != last_gust[1] or g_d != last_gust[2]:
+                cmd.gust_n(g_n / FT_M)
+                cmd.gust_e(g_e / FT_M)
+                cmd.gust_d(g_d / FT_M)
+                last_gust = (g_n, g_e, g_d)
         for _ in range(sub):
             run()
         if time.perf_counter() > deadline:

@@ -199,6 +199,8 @@ class RunwayTakeoffPilot(Pilot):
                 self.roll_to(self.bank_for_course(self.heading, s.vn, s.ve), s.phi, s.p, s.r)
             if s.h_m - self._h_ground > self.clearance:
                 self.phase = "flying"
+                self._speed_i = self.throttle  # hand over to TECS without a throttle step
+                self._vz_i = s.theta
             return
         vd_ref = clip(-0.3 * (self.clearance + 5.0 - (s.h_m - self._h_ground)), -3.0, 3.0)
         theta_ref = self.tecs(vd_ref, self.cruise, s, self.max_throttle)

@@ -24,8 +24,15 @@ _EVENT_STYLE = {
 }
 
 
+#: A runway takeoff records its takeoff start and lift-off in the throw / release events.
+_RUNWAY_TEXT = {"t_throw_s": "takeoff start", "t_release_s": "lift-off"}
+
+
 def _events(ax: Any, trace: Trace, label: bool) -> None:
+    runway = trace.key.scenario == "runway_takeoff"
     for name, (color, text) in _EVENT_STYLE.items():
+        if runway:
+            text = _RUNWAY_TEXT.get(name, text)
         t = getattr(trace, name)
         if math.isfinite(t):
             ax.axvline(t, color=color, ls="--", lw=1.0, label=text if label else None)
@@ -52,6 +59,7 @@ def plot_flight(
     ax.set_ylabel("height (m)")
     ax = axes[1]
     ax.plot(t, trace.airspeed_true_m_s, label="true airspeed")
+    ax.plot(t, trace.pitot_flow_m_s, lw=0.6, label="flow at the pitot (true)")
     for label, (t_est, v_est) in (airspeed or {}).items():
         ax.step(t_est, v_est, where="post", lw=0.8, label=label)
     ax.plot(t, trace.groundspeed_m_s, label="groundspeed")
@@ -75,6 +83,8 @@ def plot_flight(
     ax.step(t, trace.on_ground + 0.0, where="post", label="on_ground")
     ax.step(t, trace.held * 0.9, where="post", label="held")
     ax.step(t, trace.airborne * 0.8, where="post", label="airborne")
+    if trace.runway_clamp.any():
+        ax.step(t, trace.runway_clamp * 0.7, where="post", label="runway clamp")
     ax.set_ylabel("truth")
     ax.set_xlabel("time (s)")
     for i, ax in enumerate(axes):

@@ -213,7 +213,7 @@ def _runway_takeoff(g: np.random.Generator, af: Airframe) -> RunwayTakeoffDraw:
         # minimum airspeed of 1.15-1.35 x stall that is 1.05-1.2 x stall
         rotation_airspeed_m_s=af.stall_speed_m_s * _u(g, 1.05, 1.2),
         clearance_height_m=RUNWAY_CLEARANCE_M,
-        flight_time_s=_u(g, 15.0, 20.0),
+        flight_time_s=_u(g, 8.0, 12.0),  # past the takeoff horizon (5 s) and the climb-out
         surface=_surface(g, af),
     )
 

@@ -21,7 +21,12 @@ from fwland.sim.airframes import N_PER_LBF, Airframe, aircraft_dir
 from fwland.sim.draws import Surface, Wind
 from fwland.sim.errors import SimulationError
 from fwland.sim.pilot import Pilot
-from fwland.sim.world import TURBULENCE_FADE_TOP_M, log_law_factor, wind_to_unit
+from fwland.sim.world import (
+    REFERENCE_HEIGHT_M,
+    TURBULENCE_FADE_TOP_M,
+    log_law_factor,
+    wind_to_unit,
+)
 
 FT_M = 0.3048
 LBF_N = N_PER_LBF
@@ -170,27 +175,33 @@ def set_environment(sess: Session, wind: Wind, surface: Surface) -> None:
     to_n, to_e = wind_to_unit(wind)
     sess.set("fwland/wind/u10-fps", wind.wind_u10_m_s / FT_M)
     sess.set("fwland/wind/z0-ft", surface.z0_m / FT_M)
-    sess.set("fwland/wind/to-north", to_n)
-    sess.set("fwland/wind/to-east", to_e)
-    # the first step's wind (run_ic overwrote it; the system writes it from the next step on)
+    sess.set("fwland/wind/inv-ln-ref", 1.0 / math.log(REFERENCE_HEIGHT_M / surface.z0_m))
+    # the first step's wind (run_ic overwrote it) and its direction, which FGWinds keeps while
+    # the system scales the magnitude with the height
     h = sess.get("position/h-agl-ft") * FT_M
-    u = wind.wind_u10_m_s * log_law_factor(h, surface.z0_m)
+    u = max(wind.wind_u10_m_s * log_law_factor(h, surface.z0_m), 1e-9)
     sess.set("atmosphere/wind-north-fps", u * to_n / FT_M)
     sess.set("atmosphere/wind-east-fps", u * to_e / FT_M)
     sess.set("atmosphere/wind-down-fps", 0.0)
-    w20 = wind.wind_u10_m_s * log_law_factor(TURBULENCE_FADE_TOP_M, surface.z0_m)
     if wind.turbulence_on and wind.wind_u10_m_s > 0.0:
         sess.set("atmosphere/turb-type", 3.0)  # Milspec (Dryden); below 1000 ft: on/off
-        sess.set("fwland/wind/w20-fps", w20 / FT_M)
         sess.set("atmosphere/turbulence/milspec/severity", 3.0)
+        sess.set("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps", 0.0)  # the loop's
     else:
         sess.set("atmosphere/turb-type", 0.0)
-        sess.set("fwland/wind/w20-fps", 0.0)
     af = sess.af
     sess.set("ground/static-friction-factor", surface.mu_sliding / af.sliding_mu_model)
     if af.wheel_names and math.isfinite(surface.mu_rolling):
         for i in af.wheel_indices:
             sess.set(f"{sess.contact_prefix[i]}/rolling_friction_coeff", surface.mu_rolling)
+
+
+def milspec_w20_fps(wind: Wind, surface: Surface) -> float:
+    """JSBSim's Milspec 20 ft wind for this run (ft/s): the log-law wind at 20 ft, 0 when
+    turbulence is off. The loop writes it times the height weight every sample."""
+    if not (wind.turbulence_on and wind.wind_u10_m_s > 0.0):
+        return 0.0
+    return wind.wind_u10_m_s * log_law_factor(TURBULENCE_FADE_TOP_M, surface.z0_m) / FT_M
 
 
 class Commands:
@@ -220,6 +231,7 @@ class Commands:
         self.gust_n = sess.setter("atmosphere/gust-north-fps")
         self.gust_e = sess.setter("atmosphere/gust-east-fps")
         self.gust_d = sess.setter("atmosphere/gust-down-fps")
+        self.w20 = sess.setter("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps")
 
     def write(self, p: Pilot) -> None:
         s = self.set

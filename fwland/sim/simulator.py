@@ -37,6 +37,7 @@ from fwland.sim.session import (
     SLUG_KG,
     Session,
     initialise,
+    milspec_w20_fps,
     set_environment,
 )
 from fwland.sim.world import SurfaceTurbulence, gust_series_m_s, wind_to_unit
@@ -95,7 +96,8 @@ def simulate(
     if wind.turbulence_on and wind.wind_u10_m_s > 0.0:
         turb = SurfaceTurbulence(wind, surface.z0_m, key, n_max, dt)
     gust = gust_series_m_s(wind, key, n_max, rate_hz)
-    inputs = WindInputs(gust, wind.wind_u10_m_s, surface.z0_m, to_n, to_e, turb)
+    w20 = milspec_w20_fps(wind, surface)
+    inputs = WindInputs(gust, wind.wind_u10_m_s, surface.z0_m, to_n, to_e, turb, w20)
     rec = fly(sess, plan, inputs, (sub, div), rate_hz, timeout_s)
     # JSBSim's gravitation minus the centrifugal term of Earth's rotation at the equator, so that
     # a vehicle at rest has zero kinematic acceleration (JSBSim integrates in the ECI frame).

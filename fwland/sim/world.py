@@ -128,16 +128,24 @@ class SurfaceTurbulence:
     def step(self, i: int, height_m: float, speed_m_s: float) -> tuple[float, float, float]:
         """Advance to sample ``i`` at ``height_m`` and speed relative to the mean air; returns
         (north, east, down) m/s of the turbulence (before the height weight)."""
-        l_u, l_w = scale_lengths_m(height_m)
-        v = max(speed_m_s, MIN_TURBULENCE_SPEED_M_S)
+        h_ft = (height_m if height_m > MIN_TURBULENCE_HEIGHT_M else MIN_TURBULENCE_HEIGHT_M) / FT_M
+        l_u = h_ft / (0.177 + 0.000823 * h_ft) ** 1.2 * FT_M  # scale_lengths_m, inlined
+        l_w = h_ft * FT_M
+        k = self.dt * (
+            speed_m_s if speed_m_s > MIN_TURBULENCE_SPEED_M_S else MIN_TURBULENCE_SPEED_M_S
+        )
         x = self.state
         w = self.white[i]
-        for j, tau in enumerate((l_u / v, 0.5 * l_u / v, 0.5 * l_w / v)):
-            phi = math.exp(-self.dt / tau)
-            x[j] = phi * x[j] + self.sigma[j] * math.sqrt(1.0 - phi * phi) * w[j]
-        u, lat, d = x
+        su, sv, sw = self.sigma
+        phi = math.exp(-k / l_u)
+        x[0] = phi * x[0] + su * math.sqrt(1.0 - phi * phi) * w[0]
+        phi = math.exp(-2.0 * k / l_u)
+        x[1] = phi * x[1] + sv * math.sqrt(1.0 - phi * phi) * w[1]
+        phi = math.exp(-2.0 * k / l_w)
+        x[2] = phi * x[2] + sw * math.sqrt(1.0 - phi * phi) * w[2]
+        u, lat = x[0], x[1]
         # u along the wind, v to its right (90 deg clockwise seen from above), w down
-        return u * self.to_n - lat * self.to_e, u * self.to_e + lat * self.to_n, d
+        return u * self.to_n - lat * self.to_e, u * self.to_e + lat * self.to_n, x[2]
 
 
 def gust_series_m_s(wind: Wind, key: RunKey, n: int, rate_hz: float) -> np.ndarray:

@@ -30,7 +30,7 @@ from fwland.metrics.definitions import (
 from fwland.metrics.fast import run_metrics
 from fwland.metrics.truth import truth_at
 from fwland.sensing.config import SensorConfig
-from fwland.sensing.cycles import build_detector_inputs
+from fwland.sensing.cycles import build_detector_inputs_paths
 from fwland.sim.scenarios import draw_scenario
 from fwland.sim.simulator import simulate
 from fwland.study.faults import maybe_inject
@@ -101,18 +101,44 @@ def evaluate_trace(
 
     ``points``: ParamSets of one profile; returns metrics with arrays ``(len(points),)``.
     """
-    inputs = build_detector_inputs(
+    return evaluate_trace_paths(
+        trace,
+        points,
+        sensor=sensor,
+        airspeed_paths=(airspeed_path,),
+        profile=profile,
+        seed=seed,
+        base=base,
+    )[airspeed_path]
+
+
+def evaluate_trace_paths(
+    trace: Trace,
+    points: Sequence[ParamSet],
+    *,
+    sensor: SensorConfig,
+    airspeed_paths: tuple[str, ...],
+    profile: str,
+    seed: int,
+    base: ParamSet | None = None,
+) -> dict[str, RunMetrics]:
+    """:func:`evaluate_trace` for several airspeed paths, sharing the sensors that do not
+    depend on the path (IMU, velocity, launch input)."""
+    all_inputs = build_detector_inputs_paths(
         trace,
         sensor=sensor,
-        airspeed_path=airspeed_path,
+        airspeed_paths=airspeed_paths,
         profile=profile,
         seed=seed,
         params=base if base is not None else points[0],
     )
-    grid = run_grid(inputs, points)
-    truth = truth_at(trace, np.asarray(grid.t_s))
     disarm = np.array([float(p["COM_DISARM_LAND"]) for p in points])
-    return run_metrics(truth, grid, disarm)
+    out: dict[str, RunMetrics] = {}
+    for path, inputs in all_inputs.items():
+        grid = run_grid(inputs, points)
+        truth = truth_at(trace, np.asarray(grid.t_s))
+        out[path] = run_metrics(truth, grid, disarm)
+    return out
 
 
 def run_sim_point(task: SimTask) -> dict[str, Any]:
@@ -123,16 +149,16 @@ def run_sim_point(task: SimTask) -> dict[str, Any]:
     run = task.run
     trace = simulate(draw_scenario(run.airframe, run.scenario, run.seed, run.draw_index))
     out: dict[str, Any] = {"flags": {}, "metrics": {}, "facts": run_facts(trace)}
-    for path in task.airspeed_paths:
-        m = evaluate_trace(
-            trace,
-            points,
-            sensor=task.sensor,
-            airspeed_path=path,
-            profile=task.profile,
-            seed=run.seed,
-            base=base,
-        )
+    metrics = evaluate_trace_paths(
+        trace,
+        points,
+        sensor=task.sensor,
+        airspeed_paths=task.airspeed_paths,
+        profile=task.profile,
+        seed=run.seed,
+        base=base,
+    )
+    for path, m in metrics.items():
         out["flags"] = {f: bool(getattr(m, f)) for f in RUN_FLAGS}
         out["metrics"][path] = metrics_record(m)
     out["elapsed_s"] = time.perf_counter() - t0
