@@ -26,10 +26,15 @@
     86 % of the weight on the mains and load transfer to the nose wheel (CG 0.28 m high,
     wheelbase 0.53 m); see tests/integration/test_aircraft.py.
   - Stall: blend midpoint a0 = 0.2443 rad (14 deg), M = 50 (SPEC 12.3 asks for 12-15 deg; the
-    published 27 deg is not used). C_L peaks at about 11.3 deg with C_L max about 1.23: predicted
+    published 27 deg is not used). With the flat plate C_L peaked at 11.3 deg, C_L max 1.23: predicted
     1 g stall speed 16.2 m/s at 11 kg, sea level (SPEC: about 15-18 m/s). The elevator (+-30 deg)
-    can just hold that angle of attack (C_m0 + C_ma a = -0.53 at 11.3 deg). Flat-plate lift
-    2 sign(a) sin^2 a cos a; fwland also adds sigma * 2|sin a|^3 to the drag.
+    can just hold that angle of attack (C_m0 + C_ma a = -0.53 at 11.3 deg).
+    Post-stall lift: a plateau (Viterna and Corrigan
+    1982, C_L = A1 sin 2a + A2 cos^2 a / sin a, A1 = C_Dmax/2, C_Dmax = 1.11 + 0.018 AR, A2 so that
+    it is 0.8 x the attached-flow C_L max at a0; docs/airframes.md), not Beard's flat plate 2 sign(a)
+    sin^2 a cos a, which lost 73 % of the lift between 12.7 and 20 deg. fwland also adds
+    sigma * C_Dmax sin^2 a to the drag (post-stall drag). Ground effect on induced drag and lift
+    (McCormick phi, Helmbold slope; switch fwland/aero/ground-effect, on).
   - Drag: Beard's polar C_D = C_Dp + (C_L0 + C_La a)^2 / (pi e AR) with C_Dp = the published
     C_D0 = 0.043, e = 0.9, AR = b^2/S = 15.24 (pi e AR = 43.10), instead of the linear
     C_D0 + C_Da a, which turns negative at negative alpha. Elevator drag C_Dde |de| (0.0135).
@@ -47,7 +52,9 @@
   - Static thrust 81.9 N at full throttle (6210 rpm; the SPEC 12.3 motor/propeller equations
     give 81.9 N at 6214 rpm, and 36.6 N at 25 m/s). Level trim at 25 m/s: throttle 0.78,
     alpha 3.1 deg, elevator cmd -0.26; at 21 m/s: throttle 0.67, alpha 5.4 deg, elevator -0.47.
-  - Idle slow-down stall (C_L max) at 16.1 m/s (SPEC about 15-18 m/s).
+  - Idle slow-down stall (C_L max) at 15.46 m/s (published about 15-18 m/s; C_L max 1.36 with the
+    post-stall plateau, 16.1 m/s with the flat plate).
+  - Runway takeoff (docs/scenarios.md): lift-off at 1.3-1.45 x stall after a 45-55 m roll.
   - Full main-wheel braking from 10 m/s at mu 0.5: 15.0 m (load-transfer estimate 15.0 m).
   - JSBSim step: stable at 1/100 s and finer (1/50 s diverges); use 1/400 s (or 1/200 s).
     Bare run(): ~1.5e5 steps/s.

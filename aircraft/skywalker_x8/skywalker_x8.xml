@@ -13,9 +13,14 @@
     of principal moments (the authors call it rough).
 
   ASSUMPTIONS (every one, with the reason)
-  - Stall: a0 = 0.267 rad (15.3 deg), M = 50 (SPEC 12.1). Flat-plate lift 2 sign(a) sin^2 a cos a.
-    Beard blends only lift; fwland also adds sigma * 2|sin a|^3 to the drag (flat-plate drag) so a
-    stalled wing does not glide on the attached-flow drag polar. C_m is not blended (linear).
+  - Stall: a0 = 0.267 rad (15.3 deg), M = 50 (the published model's stall angle). Post-stall lift: a plateau (Viterna and Corrigan
+    1982, C_L = A1 sin 2a + A2 cos^2 a / sin a, A1 = C_Dmax/2, C_Dmax = 1.11 + 0.018 AR, A2 so that
+    it is 0.8 x the attached-flow C_L max at a0; docs/airframes.md), not Beard's flat plate 2 sign(a)
+    sin^2 a cos a, which lost 73 % of the lift between 12.7 and 20 deg. fwland also adds
+    sigma * C_Dmax sin^2 a to the drag (post-stall drag). Ground effect on induced drag and lift
+    (McCormick phi, Helmbold slope; switch fwland/aero/ground-effect, on).
+    Beard blends only lift; the post-stall drag keeps a stalled wing from gliding on the
+    attached-flow drag polar. C_m is not blended (linear).
   - Lift and drag are resolved in the stability axes (rotation by alpha only, as Beard eq. 4.19):
     X = qS(-C_D cos a + C_L sin a), Z = qS(-C_D sin a - C_L cos a); side force and moments are body
     axes. Aerodynamic reference point = CG (the coefficients are about the CG).
@@ -41,10 +46,11 @@
   MEASURED (jsbsim 1.3.3, dt 1/400 s, sea level; tests/integration/test_aircraft.py)
   - Static thrust 22.0 N at full throttle (6570 rpm). Level trim at 18 m/s: throttle 0.73,
     alpha 1.8 deg, elevator cmd +0.07; at 12 m/s: throttle 0.53, alpha 6.4 deg, elevator -0.24.
-  - Idle slow-down stall (C_L max) at 9.26 m/s (SPEC 8-9 m/s, static C_L max 0.89 predicts 9.0).
+  - Idle slow-down stall (C_L max) at 8.80 m/s (published 8-9 m/s; static C_L max 0.99 with the
+    post-stall plateau, 9.26 m/s with the flat plate).
   - Belly slide from 12 m/s: 29.8 m at mu 0.25 (V^2/2 mu g = 29.4 m), 21.6 m at mu 0.35.
-  - Release at 1.3 x stall, +10 deg pitch, full throttle: 15 m height after 5.3 s;
-    at 0.7 x stall it sinks back to the ground.
+  - Nominal hand launch (release at 1.40 x stall, +10 deg, launch detection on): 15 m height
+    4.3 s after release. A stroke below the launch threshold (28 m/s^2) glides to the ground.
   - JSBSim step: rest and touchdown are stable at 1/100 s and finer (1/50 s chatters);
     1/400 s is within ~5 % of 1/1000 s for touchdown peaks. Bare run(): ~1.1-1.6e5 steps/s.
 

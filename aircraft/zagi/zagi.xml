@@ -15,7 +15,12 @@
     for ("a0 about 10-12 deg, C_L max about 0.8-0.9"; with M = 50 a midpoint of 10-12 deg would
     give C_L max 0.53-0.61 and a stall speed of 12.6-13.5 m/s, outside SPEC's 10-11 m/s).
     Predicted 1 g stall speed at 1.56 kg, sea level: 11.1 m/s. The published a0 = 27 deg is not used.
-    Flat-plate lift 2 sign(a) sin^2 a cos a; fwland also adds sigma * 2|sin a|^3 to the drag.
+    Post-stall lift: a plateau (Viterna and Corrigan
+    1982, C_L = A1 sin 2a + A2 cos^2 a / sin a, A1 = C_Dmax/2, C_Dmax = 1.11 + 0.018 AR, A2 so that
+    it is 0.8 x the attached-flow C_L max at a0; docs/airframes.md), not Beard's flat plate 2 sign(a)
+    sin^2 a cos a, which lost 73 % of the lift between 12.7 and 20 deg. fwland also adds
+    sigma * C_Dmax sin^2 a to the drag (post-stall drag). Ground effect on induced drag and lift
+    (McCormick phi, Helmbold slope; switch fwland/aero/ground-effect, on).
   - Drag: Beard's polar C_D = C_Dp + (C_L0 + C_La a)^2 / (pi e AR), C_Dp 0.0254, e 0.9,
     AR = b^2/S = 7.81, instead of the linear C_D0 + C_Da a (0.01631, 0.2108), which turns negative
     below a = -4.4 deg. Elevon drag: the published C_Dde = 0.3045 is used as the coefficient of
@@ -55,10 +60,11 @@
   MEASURED (jsbsim 1.3.3, dt 1/400 s, sea level; tests/integration/test_aircraft.py)
   - Static thrust 8.45 N at full throttle. Level trim at 15 m/s: throttle 0.66, alpha 6.0 deg,
     elevator cmd -0.24; at 13 m/s: throttle 0.59, alpha 8.8 deg, elevator -0.39.
-  - Idle slow-down stall (C_L max) at 11.4 m/s (SPEC about 10-11 m/s: +9 % of 10.5).
+  - Idle slow-down stall (C_L max) at 10.89 m/s (published about 10-11 m/s; C_L max 0.85 with
+    the post-stall plateau, 11.4 m/s with the flat plate).
   - Belly slide from 12 m/s: 28.8 m at mu 0.25 (V^2/2 mu g = 29.4 m), 20.9 m at mu 0.35.
-  - Release at 1.3 x stall, +10 deg pitch, full throttle: 15 m height after 6.8 s;
-    at 0.7 x stall it sinks back to the ground.
+  - Nominal hand launch (release at 1.33 x stall, +10 deg, launch detection on): 15 m height
+    5.3 s after release.
   - JSBSim step: stable at 1/100 s and finer (1/50 s chatters); use 1/400 s.
     Bare run(): ~1.3-1.6e5 steps/s.
 

@@ -28,8 +28,8 @@ from fwland.sim.launch import VehicleLaunch, vehicle_launch_params
 from fwland.sim.pilot import DEG, GAINS, Pilot, trim_guess
 from fwland.sim.pilot_hand import HandLaunchPilot, Throw
 from fwland.sim.pilot_modes import ApproachPilot, LoiterPilot, ParkedPilot, RunwayTakeoffPilot
-from fwland.sim.scenarios import HAND_HEIGHT_M, runup_speed_m_s
 from fwland.sim.session import SLUG_KG, SLUGFT2_KGM2, InitialState, Session
+from fwland.sim.throws import HAND_HEIGHT_M, runup_speed_m_s
 from fwland.sim.world import mean_wind_ned_m_s
 
 

@@ -22,11 +22,10 @@ from fwland.sim.scenarios import (
     SCENARIO_NAMES,
     SURFACE_Z0_M,
     SURFACES,
-    THROW_PEAK_RANGE_M_S2,
     draw_scenario,
-    half_sine_speed_m_s,
     nominal_draw,
 )
+from fwland.sim.throws import THROW_PEAK_RANGE_M_S2, half_sine_speed_m_s
 from fwland.sim.world import log_law_factor
 
 

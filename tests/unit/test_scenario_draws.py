@@ -6,10 +6,10 @@ import numpy as np
 
 from fwland.sim.airframes import get_airframe
 from fwland.sim.draws import HandLaunchDraw
-from fwland.sim.scenarios import (
+from fwland.sim.scenarios import draw_scenario
+from fwland.sim.throws import (
     THROW_DURATION_RANGE_S,
     THROW_PEAK_RANGE_M_S2,
-    draw_scenario,
     half_sine_speed_m_s,
     release_headwind_m_s,
     runup_speed_m_s,
