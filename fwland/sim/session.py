@@ -171,7 +171,7 @@ def initialise(sess: Session, init: InitialState) -> None:
 
 def set_environment(sess: Session, wind: Wind, surface: Surface) -> None:
     """Wind profile inputs of the ``fwland world`` system (after run_ic, docs/world.md),
-    JSBSim's turbulence and the surface friction."""
+    JSBSim's turbulence and the surface friction (drawn static and sliding mu per contact)."""
     to_n, to_e = wind_to_unit(wind)
     sess.set("fwland/wind/u10-fps", wind.wind_u10_m_s / FT_M)
     sess.set("fwland/wind/z0-ft", surface.z0_m / FT_M)
@@ -189,8 +189,12 @@ def set_environment(sess: Session, wind: Wind, surface: Surface) -> None:
         sess.set("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps", 0.0)  # the loop's
     else:
         sess.set("atmosphere/turb-type", 0.0)
+    # the drawn friction on every contact: static while it sticks (and a wheel's braking
+    # coefficient, rolling + brake * (static - rolling)), sliding while it slides
     af = sess.af
-    sess.set("ground/static-friction-factor", surface.mu_sliding / af.sliding_mu_model)
+    for pre in sess.contact_prefix:
+        sess.set(f"{pre}/static_friction_coeff", surface.mu_static)
+        sess.set(f"{pre}/dynamic_friction_coeff", surface.mu_sliding)
     if af.wheel_names and math.isfinite(surface.mu_rolling):
         for i in af.wheel_indices:
             sess.set(f"{sess.contact_prefix[i]}/rolling_friction_coeff", surface.mu_rolling)
