@@ -125,7 +125,7 @@ class RunwayTakeoffPilot(Pilot):
 
     ``t_clamp_off_s``: when the runway clamp ended (the rotation airspeed was reached; PX4's
     land detector holds "landed" from the takeoff start until then). ``failed``: back on the
-    ground after lift-off, or never lifted off.
+    ground for more than 1 s after lift-off (or never lifted off, :mod:`fwland.sim.record`).
     """
 
     def __init__(
@@ -155,6 +155,7 @@ class RunwayTakeoffPilot(Pilot):
         self.t_clamp_off_s = math.nan
         self.airborne_seen = False
         self.failed = False
+        self._ground_since = math.nan
         self._h_ground = math.nan
 
     def _steer(self, s: State) -> None:
@@ -174,8 +175,13 @@ class RunwayTakeoffPilot(Pilot):
             self.phase = "ramp"
         if not s.on_ground:
             self.airborne_seen = True
+            self._ground_since = math.nan
         elif self.airborne_seen:
-            self.failed = True
+            # back on the ground for good (a hop in a gust at lift-off is not a failure)
+            if math.isnan(self._ground_since):
+                self._ground_since = t
+            if t - self._ground_since > 1.0:
+                self.failed = True
         if self.phase in ("ramp", "roll"):
             self.brake = 0.0
             self.throttle = self.max_throttle * clip((t - self.t_start) / self.ramp, 0.0, 1.0)

@@ -109,21 +109,31 @@ def _hand_times(plan: Plan) -> tuple[float, float]:
     return math.nan, math.nan
 
 
+#: A lift-off is the start of the first airborne stretch at least this long (s): a hop of a few
+#: centimetres in a gust just before it is part of the ground roll, not a takeoff and a landing.
+LIFTOFF_MIN_AIRBORNE_S = 1.0
+
+
 def _runway_times(
     plan: Plan, t: np.ndarray, on_ground: np.ndarray
 ) -> tuple[float, float, np.ndarray, bool]:
-    """A runway takeoff's start, lift-off (first sample off the ground after the start), the
-    runway clamp per sample and whether it failed (never off, or back on the ground)."""
+    """A runway takeoff's start, lift-off, the runway clamp per sample and whether it failed
+    (never lifted off for good, or the pilot saw it back on the ground)."""
     p = plan.pilot
     clamp = np.zeros(t.size, dtype=bool)
     if not isinstance(p, RunwayTakeoffPilot):
         return math.nan, math.nan, clamp, False
     t0 = plan.t_throw_s
-    off = np.flatnonzero(~on_ground & (t >= t0))
-    t_lift = float(t[off[0]]) if off.size else math.nan
+    t_lift = math.nan
+    air = ~on_ground & (t >= t0)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], air.astype(np.int8), [0]])))
+    for a, b in zip(edges[::2], edges[1::2], strict=True):
+        if t[b - 1] - t[a] >= LIFTOFF_MIN_AIRBORNE_S - 1e-9:
+            t_lift = float(t[a])
+            break
     t_clamp_off = p.t_clamp_off_s if math.isfinite(p.t_clamp_off_s) else math.inf
     clamp = (t >= t0) & (t < t_clamp_off)
-    return t0, t_lift, clamp, bool(p.failed or not off.size)
+    return t0, t_lift, clamp, bool(p.failed or math.isnan(t_lift))
 
 
 def _first_after(mask: np.ndarray, after: np.ndarray) -> int:
@@ -174,7 +184,8 @@ def build_trace(
     )
     g_series = np.zeros(n) if gust is None else np.asarray(gust, dtype=np.float64)
     flow, h_pitot = pitot_flow(af, draw, col, v, wind_ned, g_series)
-    i_td = _first_after(on_ground, airborne)
+    # a runway takeoff's touchdown can only follow its lift-off (a hop in the roll is none)
+    i_td = _first_after(on_ground, airborne & (t >= rw_lift if math.isfinite(rw_lift) else True))
     pilot = plan.pilot
     fields: dict[str, Any] = {
         "t_s": t,
