@@ -54,7 +54,7 @@
     alpha 3.1 deg, elevator cmd -0.26; at 21 m/s: throttle 0.67, alpha 5.4 deg, elevator -0.47.
   - Idle slow-down stall (C_L max) at 15.46 m/s (published about 15-18 m/s; C_L max 1.36 with the
     post-stall plateau, 16.1 m/s with the flat plate).
-  - Runway takeoff (docs/scenarios.md): lift-off at 1.3-1.45 x stall after a 45-55 m roll.
+  - Runway takeoff (docs/scenarios.md): lift-off at 1.3-1.55 x stall after a 45-55 m roll.
   - Full main-wheel braking from 10 m/s at mu 0.5: 15.0 m (load-transfer estimate 15.0 m).
   - JSBSim step: stable at 1/100 s and finer (1/50 s diverges); use 1/400 s (or 1/200 s).
     Bare run(): ~1.5e5 steps/s.
