@@ -26,10 +26,15 @@
     86 % of the weight on the mains and load transfer to the nose wheel (CG 0.28 m high,
     wheelbase 0.53 m); see tests/integration/test_aircraft.py.
   - Stall: blend midpoint a0 = 0.2443 rad (14 deg), M = 50 (SPEC 12.3 asks for 12-15 deg; the
-    published 27 deg is not used). C_L peaks at about 11.3 deg with C_L max about 1.23: predicted
+    published 27 deg is not used). With the flat plate C_L peaked at 11.3 deg, C_L max 1.23: predicted
     1 g stall speed 16.2 m/s at 11 kg, sea level (SPEC: about 15-18 m/s). The elevator (+-30 deg)
-    can just hold that angle of attack (C_m0 + C_ma a = -0.53 at 11.3 deg). Flat-plate lift
-    2 sign(a) sin^2 a cos a; fwland also adds sigma * 2|sin a|^3 to the drag.
+    can just hold that angle of attack (C_m0 + C_ma a = -0.53 at 11.3 deg).
+    Post-stall lift: a plateau (Viterna and Corrigan
+    1982, C_L = A1 sin 2a + A2 cos^2 a / sin a, A1 = C_Dmax/2, C_Dmax = 1.11 + 0.018 AR, A2 so that
+    it is 0.8 x the attached-flow C_L max at a0; docs/airframes.md), not Beard's flat plate 2 sign(a)
+    sin^2 a cos a, which lost 73 % of the lift between 12.7 and 20 deg. fwland also adds
+    sigma * C_Dmax sin^2 a to the drag (post-stall drag). Ground effect on induced drag and lift
+    (McCormick phi, Helmbold slope; switch fwland/aero/ground-effect, on).
   - Drag: Beard's polar C_D = C_Dp + (C_L0 + C_La a)^2 / (pi e AR) with C_Dp = the published
     C_D0 = 0.043, e = 0.9, AR = b^2/S = 15.24 (pi e AR = 43.10), instead of the linear
     C_D0 + C_Da a, which turns negative at negative alpha. Elevator drag C_Dde |de| (0.0135).
@@ -47,7 +52,9 @@
   - Static thrust 81.9 N at full throttle (6210 rpm; the SPEC 12.3 motor/propeller equations
     give 81.9 N at 6214 rpm, and 36.6 N at 25 m/s). Level trim at 25 m/s: throttle 0.78,
     alpha 3.1 deg, elevator cmd -0.26; at 21 m/s: throttle 0.67, alpha 5.4 deg, elevator -0.47.
-  - Idle slow-down stall (C_L max) at 16.1 m/s (SPEC about 15-18 m/s).
+  - Idle slow-down stall (C_L max) at 15.46 m/s (published about 15-18 m/s; C_L max 1.36 with the
+    post-stall plateau, 16.1 m/s with the flat plate).
+  - Runway takeoff (docs/scenarios.md): lift-off at 1.3-1.55 x stall after a 45-55 m roll.
   - Full main-wheel braking from 10 m/s at mu 0.5: 15.0 m (load-transfer estimate 15.0 m).
   - JSBSim step: stable at 1/100 s and finer (1/50 s diverges); use 1/400 s (or 1/200 s).
     Bare run(): ~1.5e5 steps/s.
@@ -240,6 +247,9 @@
     </channel>
   </flight_control>
 
+  <!-- mean wind at the CG height and the turbulence fade, every physics step (docs/world.md) -->
+  <system file="../systems/fwland_world"/>
+
   <system name="fwland contact loads">
     <!-- Normal load of each contact in N: max(0, k * compression + b * compression speed) while
          WOW, the same law FGLGear uses for a linear spring/damper. -->
@@ -295,43 +305,135 @@
       <description>attached-flow lift C_L0 + C_La a</description>
       <sum><value>0.23</value><product><value>5.61</value><property>aero/alpha-rad</property></product></sum>
     </function>
+    <function name="aero/fwland/CL-post-stall">
+      <description>post-stall lift, Viterna and Corrigan (1982): A1 sin 2a + A2 cos^2 a / sin a
+        (sin a floored at 0.05 in magnitude), A1 = C_Dmax / 2, C_Dmax = 1.11 + 0.018 AR = 1.3844,
+        A2 matched to 0.8 x the attached-flow C_L max at a0: a plateau, not a flat plate</description>
+      <sum>
+        <product><value>0.6922</value><sin><product><value>2</value><property>aero/alpha-rad</property></product></sin></product>
+        <product>
+          <value>0.1687</value>
+          <cos><property>aero/alpha-rad</property></cos><cos><property>aero/alpha-rad</property></cos>
+          <sin><property>aero/alpha-rad</property></sin>
+          <quotient>
+            <value>1</value>
+            <max>
+              <product><sin><property>aero/alpha-rad</property></sin><sin><property>aero/alpha-rad</property></sin></product>
+              <value>0.0025</value>
+            </max>
+          </quotient>
+        </product>
+      </sum>
+    </function>
     <function name="aero/fwland/CL-static">
-      <description>C_L(alpha) = (1-sigma)(C_L0 + C_La a) + sigma 2 sign(a) sin^2 a cos a</description>
+      <description>C_L(alpha) = (1-sigma)(C_L0 + C_La a) + sigma C_L,post-stall(a)</description>
       <sum>
         <product>
           <difference><value>1</value><property>aero/fwland/sigma</property></difference>
           <property>aero/fwland/CL-linear</property>
         </product>
         <product>
-          <property>aero/fwland/sigma</property><value>2</value>
-          <sin><property>aero/alpha-rad</property></sin>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <cos><property>aero/alpha-rad</property></cos>
+          <property>aero/fwland/sigma</property><property>aero/fwland/CL-post-stall</property>
+        </product>
+      </sum>
+    </function>
+    <!-- Ground effect (docs/airframes.md), switched by fwland/aero/ground-effect (1 on, 0 off):
+         induced drag times phi = (16 h/b)^2 / (1 + (16 h/b)^2) (McCormick, "Aerodynamics,
+         Aeronautics and Flight Mechanics", 1995), lift times the ratio of Helmbold lift slopes
+         a(A/phi) / a(A), a(A) = A / (2 + sqrt(A^2 + 4)), A = 15.24; h = CG height. -->
+    <property value="1">fwland/aero/ground-effect</property>
+    <function name="aero/fwland/ge-phi-table">
+      <description>phi(h/b) = (16 h/b)^2 / (1 + (16 h/b)^2), tabulated (clamped beyond the ends)</description>
+      <table>
+        <independentVar>aero/h_b-cg-ft</independentVar>
+        <tableData>
+            0.0    0.0000
+            0.01   0.0250
+            0.02   0.0929
+            0.03   0.1873
+            0.04   0.2906
+            0.05   0.3902
+            0.06   0.4796
+            0.08   0.6210
+            0.1    0.7191
+            0.125  0.8000
+            0.15   0.8521
+            0.2    0.9110
+            0.25   0.9412
+            0.3    0.9584
+            0.4    0.9762
+            0.5    0.9846
+            0.75   0.9931
+            1.0    0.9961
+        </tableData>
+      </table>
+    </function>
+    <function name="aero/fwland/ge-phi">
+      <description>induced-drag factor in ground effect (1 when switched off)</description>
+      <sum>
+        <value>1</value>
+        <product>
+          <property>fwland/aero/ground-effect</property>
+          <difference><property>aero/fwland/ge-phi-table</property><value>1</value></difference>
+        </product>
+      </sum>
+    </function>
+    <function name="aero/fwland/ge-lift">
+      <description>lift factor in ground effect: Helmbold slope a(A/max(phi, 0.05)) / a(A), tabulated</description>
+      <sum>
+        <value>1</value>
+        <product>
+          <property>fwland/aero/ground-effect</property>
+          <difference>
+            <table>
+              <independentVar>aero/h_b-cg-ft</independentVar>
+              <tableData>
+            0.0    1.1323
+            0.01   1.1323
+            0.02   1.1260
+            0.03   1.1121
+            0.04   1.0971
+            0.05   1.0829
+            0.06   1.0703
+            0.08   1.0507
+            0.1    1.0373
+            0.125  1.0264
+            0.15   1.0195
+            0.2    1.0116
+            0.25   1.0077
+            0.3    1.0054
+            0.4    1.0031
+            0.5    1.0020
+            0.75   1.0009
+            1.0    1.0005
+              </tableData>
+            </table>
+            <value>1</value>
+          </difference>
         </product>
       </sum>
     </function>
     <function name="aero/fwland/CL">
-      <description>C_L = C_L(alpha) + C_Lq q c/2V + C_Lde de</description>
+      <description>C_L = C_L(alpha) k_ge + C_Lq q c/2V + C_Lde de</description>
       <sum>
-        <property>aero/fwland/CL-static</property>
+        <product><property>aero/fwland/CL-static</property><property>aero/fwland/ge-lift</property></product>
         <product><value>7.95</value><property>aero/ci2vel</property><property>velocities/q-aero-rad_sec</property></product>
         <product><value>0.13</value><property>fcs/elevator-pos-rad</property></product>
       </sum>
     </function>
     <function name="aero/fwland/CD">
-      <description>C_D = C_Dp + (C_L0 + C_La a)^2/(pi e AR) + C_Dde |de| + sigma 2|sin a|^3, pi e AR = 43.10</description>
+      <description>C_D = C_Dp + (C_L0 + C_La a)^2/(pi e AR) + C_Dde |de| + sigma C_Dmax sin^2 a, pi e AR = 43.10</description>
       <sum>
         <value>0.043</value>
         <quotient>
-          <product><property>aero/fwland/CL-linear</property><property>aero/fwland/CL-linear</property></product>
+          <product><property>aero/fwland/CL-linear</property><property>aero/fwland/CL-linear</property><property>aero/fwland/ge-phi</property></product>
           <value>43.10</value>
         </quotient>
         <product><value>0.0135</value><abs><property>fcs/elevator-pos-rad</property></abs></product>
         <product>
-          <property>aero/fwland/sigma</property><value>2</value>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
+          <property>aero/fwland/sigma</property><value>1.3844</value>
+          <sin><property>aero/alpha-rad</property></sin>
+          <sin><property>aero/alpha-rad</property></sin>
         </product>
       </sum>
     </function>

@@ -13,9 +13,14 @@
     of principal moments (the authors call it rough).
 
   ASSUMPTIONS (every one, with the reason)
-  - Stall: a0 = 0.267 rad (15.3 deg), M = 50 (SPEC 12.1). Flat-plate lift 2 sign(a) sin^2 a cos a.
-    Beard blends only lift; fwland also adds sigma * 2|sin a|^3 to the drag (flat-plate drag) so a
-    stalled wing does not glide on the attached-flow drag polar. C_m is not blended (linear).
+  - Stall: a0 = 0.267 rad (15.3 deg), M = 50 (the published model's stall angle). Post-stall lift: a plateau (Viterna and Corrigan
+    1982, C_L = A1 sin 2a + A2 cos^2 a / sin a, A1 = C_Dmax/2, C_Dmax = 1.11 + 0.018 AR, A2 so that
+    it is 0.8 x the attached-flow C_L max at a0; docs/airframes.md), not Beard's flat plate 2 sign(a)
+    sin^2 a cos a, which lost 73 % of the lift between 12.7 and 20 deg. fwland also adds
+    sigma * C_Dmax sin^2 a to the drag (post-stall drag). Ground effect on induced drag and lift
+    (McCormick phi, Helmbold slope; switch fwland/aero/ground-effect, on).
+    Beard blends only lift; the post-stall drag keeps a stalled wing from gliding on the
+    attached-flow drag polar. C_m is not blended (linear).
   - Lift and drag are resolved in the stability axes (rotation by alpha only, as Beard eq. 4.19):
     X = qS(-C_D cos a + C_L sin a), Z = qS(-C_D sin a - C_L cos a); side force and moments are body
     axes. Aerodynamic reference point = CG (the coefficients are about the CG).
@@ -41,10 +46,11 @@
   MEASURED (jsbsim 1.3.3, dt 1/400 s, sea level; tests/integration/test_aircraft.py)
   - Static thrust 22.0 N at full throttle (6570 rpm). Level trim at 18 m/s: throttle 0.73,
     alpha 1.8 deg, elevator cmd +0.07; at 12 m/s: throttle 0.53, alpha 6.4 deg, elevator -0.24.
-  - Idle slow-down stall (C_L max) at 9.26 m/s (SPEC 8-9 m/s, static C_L max 0.89 predicts 9.0).
+  - Idle slow-down stall (C_L max) at 8.80 m/s (published 8-9 m/s; static C_L max 0.99 with the
+    post-stall plateau, 9.26 m/s with the flat plate).
   - Belly slide from 12 m/s: 29.8 m at mu 0.25 (V^2/2 mu g = 29.4 m), 21.6 m at mu 0.35.
-  - Release at 1.3 x stall, +10 deg pitch, full throttle: 15 m height after 5.3 s;
-    at 0.7 x stall it sinks back to the ground.
+  - Nominal hand launch (release at 1.40 x stall, +10 deg, launch detection on): 15 m height
+    4.3 s after release. A stroke below the launch threshold (28 m/s^2) glides to the ground.
   - JSBSim step: rest and touchdown are stable at 1/100 s and finer (1/50 s chatters);
     1/400 s is within ~5 % of 1/1000 s for touchdown peaks. Bare run(): ~1.1-1.6e5 steps/s.
 
@@ -237,6 +243,9 @@
     </channel>
   </flight_control>
 
+  <!-- mean wind at the CG height and the turbulence fade, every physics step (docs/world.md) -->
+  <system file="../systems/fwland_world"/>
+
   <system name="fwland contact loads">
     <!-- Normal load of each contact in N: max(0, k * compression + b * compression speed) while
          WOW, the same law FGLGear uses for a linear spring/damper (k 1500 N/m, b 40 N s/m). -->
@@ -284,43 +293,135 @@
         </product>
       </quotient>
     </function>
+    <function name="aero/fwland/CL-post-stall">
+      <description>post-stall lift, Viterna and Corrigan (1982): A1 sin 2a + A2 cos^2 a / sin a
+        (sin a floored at 0.05 in magnitude), A1 = C_Dmax / 2, C_Dmax = 1.11 + 0.018 AR = 1.2158,
+        A2 matched to 0.8 x the attached-flow C_L max at a0: a plateau, not a flat plate</description>
+      <sum>
+        <product><value>0.6079</value><sin><product><value>2</value><property>aero/alpha-rad</property></product></sin></product>
+        <product>
+          <value>0.1153</value>
+          <cos><property>aero/alpha-rad</property></cos><cos><property>aero/alpha-rad</property></cos>
+          <sin><property>aero/alpha-rad</property></sin>
+          <quotient>
+            <value>1</value>
+            <max>
+              <product><sin><property>aero/alpha-rad</property></sin><sin><property>aero/alpha-rad</property></sin></product>
+              <value>0.0025</value>
+            </max>
+          </quotient>
+        </product>
+      </sum>
+    </function>
     <function name="aero/fwland/CL-static">
-      <description>C_L(alpha) = (1-sigma)(C_L0 + C_La a) + sigma 2 sign(a) sin^2 a cos a</description>
+      <description>C_L(alpha) = (1-sigma)(C_L0 + C_La a) + sigma C_L,post-stall(a)</description>
       <sum>
         <product>
           <difference><value>1</value><property>aero/fwland/sigma</property></difference>
           <sum><value>0.0867</value><product><value>4.020</value><property>aero/alpha-rad</property></product></sum>
         </product>
         <product>
-          <property>aero/fwland/sigma</property><value>2</value>
-          <sin><property>aero/alpha-rad</property></sin>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <cos><property>aero/alpha-rad</property></cos>
+          <property>aero/fwland/sigma</property><property>aero/fwland/CL-post-stall</property>
+        </product>
+      </sum>
+    </function>
+    <!-- Ground effect (docs/airframes.md), switched by fwland/aero/ground-effect (1 on, 0 off):
+         induced drag times phi = (16 h/b)^2 / (1 + (16 h/b)^2) (McCormick, "Aerodynamics,
+         Aeronautics and Flight Mechanics", 1995), lift times the ratio of Helmbold lift slopes
+         a(A/phi) / a(A), a(A) = A / (2 + sqrt(A^2 + 4)), A = 5.88; h = CG height. -->
+    <property value="1">fwland/aero/ground-effect</property>
+    <function name="aero/fwland/ge-phi-table">
+      <description>phi(h/b) = (16 h/b)^2 / (1 + (16 h/b)^2), tabulated (clamped beyond the ends)</description>
+      <table>
+        <independentVar>aero/h_b-cg-ft</independentVar>
+        <tableData>
+            0.0    0.0000
+            0.01   0.0250
+            0.02   0.0929
+            0.03   0.1873
+            0.04   0.2906
+            0.05   0.3902
+            0.06   0.4796
+            0.08   0.6210
+            0.1    0.7191
+            0.125  0.8000
+            0.15   0.8521
+            0.2    0.9110
+            0.25   0.9412
+            0.3    0.9584
+            0.4    0.9762
+            0.5    0.9846
+            0.75   0.9931
+            1.0    0.9961
+        </tableData>
+      </table>
+    </function>
+    <function name="aero/fwland/ge-phi">
+      <description>induced-drag factor in ground effect (1 when switched off)</description>
+      <sum>
+        <value>1</value>
+        <product>
+          <property>fwland/aero/ground-effect</property>
+          <difference><property>aero/fwland/ge-phi-table</property><value>1</value></difference>
+        </product>
+      </sum>
+    </function>
+    <function name="aero/fwland/ge-lift">
+      <description>lift factor in ground effect: Helmbold slope a(A/max(phi, 0.05)) / a(A), tabulated</description>
+      <sum>
+        <value>1</value>
+        <product>
+          <property>fwland/aero/ground-effect</property>
+          <difference>
+            <table>
+              <independentVar>aero/h_b-cg-ft</independentVar>
+              <tableData>
+            0.0    1.3729
+            0.01   1.3729
+            0.02   1.3530
+            0.03   1.3103
+            0.04   1.2652
+            0.05   1.2233
+            0.06   1.1871
+            0.08   1.1323
+            0.1    1.0960
+            0.125  1.0672
+            0.15   1.0492
+            0.2    1.0292
+            0.25   1.0192
+            0.3    1.0135
+            0.4    1.0077
+            0.5    1.0050
+            0.75   1.0022
+            1.0    1.0013
+              </tableData>
+            </table>
+            <value>1</value>
+          </difference>
         </product>
       </sum>
     </function>
     <function name="aero/fwland/CL">
-      <description>C_L = C_L(alpha) + C_Lq q c/2V + C_Lde de</description>
+      <description>C_L = C_L(alpha) k_ge + C_Lq q c/2V + C_Lde de</description>
       <sum>
-        <property>aero/fwland/CL-static</property>
+        <product><property>aero/fwland/CL-static</property><property>aero/fwland/ge-lift</property></product>
         <product><value>3.87</value><property>aero/ci2vel</property><property>velocities/q-aero-rad_sec</property></product>
         <product><value>0.2781</value><property>fcs/elevator-pos-rad</property></product>
       </sum>
     </function>
     <function name="aero/fwland/CD">
-      <description>C_D = C_D0 + C_Da a + C_Da2 a^2 + C_Db b + C_Db2 b^2 + C_Dde2 de^2 + sigma 2|sin a|^3</description>
+      <description>C_D = C_D0 + C_Da a + C_Da2 a^2 + C_Db b + C_Db2 b^2 + C_Dde2 de^2 + sigma C_Dmax sin^2 a</description>
       <sum>
         <value>0.0197</value>
-        <product><value>0.0791</value><property>aero/alpha-rad</property></product>
-        <product><value>1.0555</value><property>aero/alpha-rad</property><property>aero/alpha-rad</property></product>
+        <product><value>0.0791</value><property>aero/alpha-rad</property><property>aero/fwland/ge-phi</property></product>
+        <product><value>1.0555</value><property>aero/alpha-rad</property><property>aero/alpha-rad</property><property>aero/fwland/ge-phi</property></product>
         <product><value>-0.00584</value><property>aero/beta-rad</property></product>
         <product><value>0.1478</value><property>aero/beta-rad</property><property>aero/beta-rad</property></product>
         <product><value>0.0633</value><property>fcs/elevator-pos-rad</property><property>fcs/elevator-pos-rad</property></product>
         <product>
-          <property>aero/fwland/sigma</property><value>2</value>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
+          <property>aero/fwland/sigma</property><value>1.2158</value>
+          <sin><property>aero/alpha-rad</property></sin>
+          <sin><property>aero/alpha-rad</property></sin>
         </product>
       </sum>
     </function>

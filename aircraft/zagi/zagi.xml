@@ -15,7 +15,12 @@
     for ("a0 about 10-12 deg, C_L max about 0.8-0.9"; with M = 50 a midpoint of 10-12 deg would
     give C_L max 0.53-0.61 and a stall speed of 12.6-13.5 m/s, outside SPEC's 10-11 m/s).
     Predicted 1 g stall speed at 1.56 kg, sea level: 11.1 m/s. The published a0 = 27 deg is not used.
-    Flat-plate lift 2 sign(a) sin^2 a cos a; fwland also adds sigma * 2|sin a|^3 to the drag.
+    Post-stall lift: a plateau (Viterna and Corrigan
+    1982, C_L = A1 sin 2a + A2 cos^2 a / sin a, A1 = C_Dmax/2, C_Dmax = 1.11 + 0.018 AR, A2 so that
+    it is 0.8 x the attached-flow C_L max at a0; docs/airframes.md), not Beard's flat plate 2 sign(a)
+    sin^2 a cos a, which lost 73 % of the lift between 12.7 and 20 deg. fwland also adds
+    sigma * C_Dmax sin^2 a to the drag (post-stall drag). Ground effect on induced drag and lift
+    (McCormick phi, Helmbold slope; switch fwland/aero/ground-effect, on).
   - Drag: Beard's polar C_D = C_Dp + (C_L0 + C_La a)^2 / (pi e AR), C_Dp 0.0254, e 0.9,
     AR = b^2/S = 7.81, instead of the linear C_D0 + C_Da a (0.01631, 0.2108), which turns negative
     below a = -4.4 deg. Elevon drag: the published C_Dde = 0.3045 is used as the coefficient of
@@ -55,10 +60,11 @@
   MEASURED (jsbsim 1.3.3, dt 1/400 s, sea level; tests/integration/test_aircraft.py)
   - Static thrust 8.45 N at full throttle. Level trim at 15 m/s: throttle 0.66, alpha 6.0 deg,
     elevator cmd -0.24; at 13 m/s: throttle 0.59, alpha 8.8 deg, elevator -0.39.
-  - Idle slow-down stall (C_L max) at 11.4 m/s (SPEC about 10-11 m/s: +9 % of 10.5).
+  - Idle slow-down stall (C_L max) at 10.89 m/s (published about 10-11 m/s; C_L max 0.85 with
+    the post-stall plateau, 11.4 m/s with the flat plate).
   - Belly slide from 12 m/s: 28.8 m at mu 0.25 (V^2/2 mu g = 29.4 m), 20.9 m at mu 0.35.
-  - Release at 1.3 x stall, +10 deg pitch, full throttle: 15 m height after 6.8 s;
-    at 0.7 x stall it sinks back to the ground.
+  - Nominal hand launch (release at 1.33 x stall, +10 deg, launch detection on): 15 m height
+    5.3 s after release.
   - JSBSim step: stable at 1/100 s and finer (1/50 s chatters); use 1/400 s.
     Bare run(): ~1.3-1.6e5 steps/s.
 
@@ -250,6 +256,9 @@
     </channel>
   </flight_control>
 
+  <!-- mean wind at the CG height and the turbulence fade, every physics step (docs/world.md) -->
+  <system file="../systems/fwland_world"/>
+
   <system name="fwland contact loads">
     <!-- Normal load of each contact in N: max(0, k * compression + b * compression speed) while
          WOW, the same law FGLGear uses for a linear spring/damper (k 700 N/m, b 20 N s/m). -->
@@ -301,43 +310,135 @@
       <description>attached-flow lift C_L0 + C_La a</description>
       <sum><value>0.09167</value><product><value>3.5016</value><property>aero/alpha-rad</property></product></sum>
     </function>
+    <function name="aero/fwland/CL-post-stall">
+      <description>post-stall lift, Viterna and Corrigan (1982): A1 sin 2a + A2 cos^2 a / sin a
+        (sin a floored at 0.05 in magnitude), A1 = C_Dmax / 2, C_Dmax = 1.11 + 0.018 AR = 1.2507,
+        A2 matched to 0.8 x the attached-flow C_L max at a0: a plateau, not a flat plate</description>
+      <sum>
+        <product><value>0.6253</value><sin><product><value>2</value><property>aero/alpha-rad</property></product></sin></product>
+        <product>
+          <value>0.086</value>
+          <cos><property>aero/alpha-rad</property></cos><cos><property>aero/alpha-rad</property></cos>
+          <sin><property>aero/alpha-rad</property></sin>
+          <quotient>
+            <value>1</value>
+            <max>
+              <product><sin><property>aero/alpha-rad</property></sin><sin><property>aero/alpha-rad</property></sin></product>
+              <value>0.0025</value>
+            </max>
+          </quotient>
+        </product>
+      </sum>
+    </function>
     <function name="aero/fwland/CL-static">
-      <description>C_L(alpha) = (1-sigma)(C_L0 + C_La a) + sigma 2 sign(a) sin^2 a cos a</description>
+      <description>C_L(alpha) = (1-sigma)(C_L0 + C_La a) + sigma C_L,post-stall(a)</description>
       <sum>
         <product>
           <difference><value>1</value><property>aero/fwland/sigma</property></difference>
           <property>aero/fwland/CL-linear</property>
         </product>
         <product>
-          <property>aero/fwland/sigma</property><value>2</value>
-          <sin><property>aero/alpha-rad</property></sin>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <cos><property>aero/alpha-rad</property></cos>
+          <property>aero/fwland/sigma</property><property>aero/fwland/CL-post-stall</property>
+        </product>
+      </sum>
+    </function>
+    <!-- Ground effect (docs/airframes.md), switched by fwland/aero/ground-effect (1 on, 0 off):
+         induced drag times phi = (16 h/b)^2 / (1 + (16 h/b)^2) (McCormick, "Aerodynamics,
+         Aeronautics and Flight Mechanics", 1995), lift times the ratio of Helmbold lift slopes
+         a(A/phi) / a(A), a(A) = A / (2 + sqrt(A^2 + 4)), A = 7.81; h = CG height. -->
+    <property value="1">fwland/aero/ground-effect</property>
+    <function name="aero/fwland/ge-phi-table">
+      <description>phi(h/b) = (16 h/b)^2 / (1 + (16 h/b)^2), tabulated (clamped beyond the ends)</description>
+      <table>
+        <independentVar>aero/h_b-cg-ft</independentVar>
+        <tableData>
+            0.0    0.0000
+            0.01   0.0250
+            0.02   0.0929
+            0.03   0.1873
+            0.04   0.2906
+            0.05   0.3902
+            0.06   0.4796
+            0.08   0.6210
+            0.1    0.7191
+            0.125  0.8000
+            0.15   0.8521
+            0.2    0.9110
+            0.25   0.9412
+            0.3    0.9584
+            0.4    0.9762
+            0.5    0.9846
+            0.75   0.9931
+            1.0    0.9961
+        </tableData>
+      </table>
+    </function>
+    <function name="aero/fwland/ge-phi">
+      <description>induced-drag factor in ground effect (1 when switched off)</description>
+      <sum>
+        <value>1</value>
+        <product>
+          <property>fwland/aero/ground-effect</property>
+          <difference><property>aero/fwland/ge-phi-table</property><value>1</value></difference>
+        </product>
+      </sum>
+    </function>
+    <function name="aero/fwland/ge-lift">
+      <description>lift factor in ground effect: Helmbold slope a(A/max(phi, 0.05)) / a(A), tabulated</description>
+      <sum>
+        <value>1</value>
+        <product>
+          <property>fwland/aero/ground-effect</property>
+          <difference>
+            <table>
+              <independentVar>aero/h_b-cg-ft</independentVar>
+              <tableData>
+            0.0    1.2718
+            0.01   1.2718
+            0.02   1.2579
+            0.03   1.2279
+            0.04   1.1959
+            0.05   1.1659
+            0.06   1.1397
+            0.08   1.0996
+            0.1    1.0727
+            0.125  1.0511
+            0.15   1.0375
+            0.2    1.0224
+            0.25   1.0147
+            0.3    1.0104
+            0.4    1.0059
+            0.5    1.0038
+            0.75   1.0017
+            1.0    1.0010
+              </tableData>
+            </table>
+            <value>1</value>
+          </difference>
         </product>
       </sum>
     </function>
     <function name="aero/fwland/CL">
-      <description>C_L = C_L(alpha) + C_Lq q c/2V + C_Lde de</description>
+      <description>C_L = C_L(alpha) k_ge + C_Lq q c/2V + C_Lde de</description>
       <sum>
-        <property>aero/fwland/CL-static</property>
+        <product><property>aero/fwland/CL-static</property><property>aero/fwland/ge-lift</property></product>
         <product><value>2.8932</value><property>aero/ci2vel</property><property>velocities/q-aero-rad_sec</property></product>
         <product><value>0.2724</value><property>fcs/elevator-pos-rad</property></product>
       </sum>
     </function>
     <function name="aero/fwland/CD">
-      <description>C_D = C_Dp + (C_L0 + C_La a)^2/(pi e AR) + C_Dde de^2 + sigma 2|sin a|^3, pi e AR = 22.08</description>
+      <description>C_D = C_Dp + (C_L0 + C_La a)^2/(pi e AR) + C_Dde de^2 + sigma C_Dmax sin^2 a, pi e AR = 22.08</description>
       <sum>
         <value>0.0254</value>
         <quotient>
-          <product><property>aero/fwland/CL-linear</property><property>aero/fwland/CL-linear</property></product>
+          <product><property>aero/fwland/CL-linear</property><property>aero/fwland/CL-linear</property><property>aero/fwland/ge-phi</property></product>
           <value>22.08</value>
         </quotient>
         <product><value>0.3045</value><property>fcs/elevator-pos-rad</property><property>fcs/elevator-pos-rad</property></product>
         <product>
-          <property>aero/fwland/sigma</property><value>2</value>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
-          <abs><sin><property>aero/alpha-rad</property></sin></abs>
+          <property>aero/fwland/sigma</property><value>1.2507</value>
+          <sin><property>aero/alpha-rad</property></sin>
+          <sin><property>aero/alpha-rad</property></sin>
         </product>
       </sum>
     </function>

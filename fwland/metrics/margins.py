@@ -31,7 +31,7 @@ The events are those of :mod:`fwland.metrics.reference`, exactly (``t`` on the d
   before the throw.
 - ``disarm_in_hand``: the first auto-disarm is at a cycle held or before release.
 - ``missed_landing``: no landed cycle from the landing reference to ``t_rest_s +
-  missed_landing_horizon_s``, or not landed at the end while parked (``z <= c``: one boundary).
+  missed_landing_horizon_s`` (``z <= c``: one boundary).
 
 Runs outside an event's subset get ``nan`` (failed launches everywhere; ``premature_takeoff``
 and ``disarm_in_hand`` need a launch, ``missed_landing`` a landing), as the rates of
@@ -46,15 +46,12 @@ the commander rule open loop, so the events up to it are exact. ``exact[p]`` is 
 the whole segment from the setting to just past the boundary: (a) no auto-disarm that could
 pre-empt the event meets the segment (a disarm in the hand before the flight rules out a
 false landing later; for the disarm events, no disarm elsewhere comes before theirs; for a
-missed landing, none before touchdown, and none at all where the "flying when parked at the
-end" clause decides), and the open-loop and feedback-aware events agree at both ends; (b)
-every requested clamp run began while landed; (c) landed held at every re-arm and no disarm
-precedes a re-arm; (d) COM_DISARM_PRFLT is off (<= 0, the fixed-wing default). Where
+missed landing, none before touchdown), and the open-loop and feedback-aware events agree at
+both ends; (b) every requested clamp run began while landed; (c) landed held at every re-arm
+and no disarm precedes a re-arm; (d) COM_DISARM_PRFLT is off (<= 0, the fixed-wing default). Where
 ``exact`` is False the margin is the open-loop one: it never claims more safety than the
 detector has for feedback through a disarm (the open-loop event set contains the true one),
-but after a failed clamp assumption or a re-arm it is only an approximation. The missed-landing
-end clause is settled exactly where every setting between the horizon boundary and the end
-clause's brings an auto-disarm (:func:`_missed_open`).
+but after a failed clamp assumption or a re-arm it is only an approximation.
 
 Deliberate deviation: the false-disarm interval rule measures airborne time with the prefix
 sums :func:`fwland.metrics.fast.run_metrics` uses, so a duration equal to the window up to
@@ -151,7 +148,6 @@ class _Context:
     i_grace: int
     i_ref: int
     i_h: int  # last cycle of the missed-landing horizon
-    parked_end: bool
     subsets: Mapping[str, bool]
     arm_start: IntArray
     arm_edges: IntArray  # arming edges after cycle 0
@@ -192,7 +188,6 @@ def _context(sig: MarginSignals, truth: Truth, settings: MetricSettings) -> _Con
         i_grace=i_grace,
         i_ref=i_ref,
         i_h=int(np.searchsorted(t, end, side="right")) - 1,
-        parked_end=bool(n and truth.on_ground[-1] and not truth.held[-1]),
         subsets={
             "false_landed": not truth.failed_launch,
             "false_disarm": not truth.failed_launch,
@@ -290,10 +285,9 @@ def _families(
     }
 
 
-def _missed_bound(axis: Axis, ctx: _Context, kd: IntArray | None, end: bool = True) -> FloatArray:
+def _missed_bound(axis: Axis, ctx: _Context, kd: IntArray | None) -> FloatArray:
     """Missed landing iff ``z <= bound``: no landed cycle in [i_ref, i_h] (cycles from the
-    first disarm ``kd`` on count as landed when given), or (``end``) flying when parked at
-    the end (not after a disarm)."""
+    first disarm ``kd`` on count as landed when given)."""
     w, n = axis.w, ctx.n
     p = w.shape[1]
     if ctx.i_ref >= n:
@@ -302,27 +296,7 @@ def _missed_bound(axis: Axis, ctx: _Context, kd: IntArray | None, end: bool = Tr
     seg = w[ctx.i_ref : ctx.i_ref + rows.size]  # contiguous: a view
     if kd is not None and rows.size and (kd <= rows[-1]).any():
         seg = np.where(rows[:, None] >= kd[None, :], -np.inf, seg)
-    bound = seg.min(axis=0) if rows.size else np.full(p, np.inf)
-    if end and ctx.parked_end:
-        last = w[n - 1] if kd is None else np.where(kd < n, -np.inf, w[n - 1])
-        bound = np.maximum(bound, last)
-    return np.asarray(bound)
-
-
-def _missed_open(axis: Axis, ctx: _Context, dis: Intervals) -> tuple[FloatArray, BoolArray]:
-    """Open-loop missed-landing boundary ``c`` (missed iff ``z <= c``) and whether the
-    "flying when parked at the end" clause may still decide somewhere.
-
-    The horizon clause gives ``c_H``, the end clause ``c_E = W_{n-1}``. Where every ``z`` in
-    ``(c_H, c_E]`` brings an auto-disarm (which holds landed to the end), the end clause never
-    decides and ``c = c_H`` exactly; otherwise ``c = max(c_H, c_E)`` (the end clause as if
-    never disarmed: conservative)."""
-    c_h = _missed_bound(axis, ctx, None, end=False)
-    if not ctx.parked_end:
-        return c_h, np.zeros(c_h.shape, dtype=bool)
-    c_e = axis.w[ctx.n - 1]
-    settled = (c_e <= c_h) | (dis.grow_up(c_h) >= c_e)
-    return np.where(settled, c_h, np.maximum(c_h, c_e)), np.asarray(~settled)
+    return np.asarray(seg.min(axis=0) if rows.size else np.full(p, np.inf))
 
 
 def _exact_event(
@@ -360,7 +334,6 @@ def _segment_ok(
     axis: Axis,
     ctx: _Context,
     dis: Intervals,
-    end_on: BoolArray,
     seg_lo: FloatArray,
     seg_hi: FloatArray,
 ) -> BoolArray:
@@ -370,7 +343,7 @@ def _segment_ok(
     d = dis.meets(seg_lo, seg_hi)
     if event == "missed_landing":
         early = dis.any(d & (dis.row < ctx.i_ref))
-        ok = ~early & ~(end_on & (axis.w[ctx.n - 1] >= seg_lo) & dis.any(d))
+        ok = ~early
     else:
         own = ctx.airborne if event == "false_disarm" else ctx.in_hand
         own_d = own[dis.row] if event in ("false_disarm", "disarm_in_hand") else dis.row < 0
@@ -403,9 +376,8 @@ def _axis_margins(
         if not ctx.subsets[event]:
             out[event] = EventMargin(np.full(p, np.nan), np.zeros(p, np.int8), np.zeros(p, bool))
             continue
-        end_on = np.zeros(p, dtype=bool)
         if event == "missed_landing":
-            bound, end_on = _missed_open(axis, ctx, dis)
+            bound = _missed_bound(axis, ctx, None)
             ray = Intervals(np.zeros(p, np.int64), np.arange(p), np.full(p, -np.inf), bound, p)
             this = (ray.select(bound > -np.inf), none)
         else:
@@ -417,7 +389,7 @@ def _axis_margins(
         infinite = ~np.isfinite(margin_z)
         seg_lo = np.where(infinite, -np.inf, np.minimum(axis.z0, probe))
         seg_hi = np.where(infinite, np.inf, np.maximum(axis.z0, probe))
-        exact &= _segment_ok(event, this, axis, ctx, dis, end_on, seg_lo, seg_hi)
+        exact &= _segment_ok(event, this, axis, ctx, dis, seg_lo, seg_hi)
         toward = (toward_z * int(axis.sign)).astype(np.int8)
         out[event] = EventMargin(margin_z, toward, np.asarray(exact))
     return out

@@ -8,11 +8,16 @@ cycle.
 - Cycles at ``t0 + k / rate_hz`` over the trace; the local position arrives every cycle
   (``lpos_age_s`` 0).
 - ``armed`` is the scenario's. ``launch_waiting`` comes from
-  :func:`fwland.detector.launch.launch_waiting` (norm of the trace's kinematic NED
-  acceleration held at the cycles, taken by the mode manager at 50 Hz, active while armed)
-  when ``trace.launch_detection_on`` (an auto takeoff with FW_LAUN_DETCN_ON = 1, whatever
-  ``params`` says: the flown scenario decides; RWTO_TKOFF = 1 in ``params`` still turns it
-  off) and the profile has the launch clamp. ``runway_clamp`` is False.
+  :func:`fwland.detector.launch.launch_waiting` when ``trace.launch_detection_on`` (an auto
+  takeoff with FW_LAUN_DETCN_ON = 1, whatever ``params`` says: the flown scenario decides;
+  RWTO_TKOFF = 1 in ``params`` still turns it off) and
+  the profile has the launch clamp. Its input is what PX4's launch detector reads: the norm of
+  the estimator's kinematic acceleration (:func:`estimator_accel_norm`: the noisy, vibrating,
+  low-passed IMU rotated to NED plus gravity), at the fixed-wing mode manager's 50 Hz
+  (:func:`fwland.detector.launch.mode_manager_samples`), held at the detector cycles. The
+  simulator's vehicle runs the same detector on the same numbers
+  (:class:`fwland.sensing.sensors.OnlineImu`) to start its motor. ``runway_clamp`` is the
+  trace's (PX4's runway takeoff before climb-out) where the profile has the clamp.
 - ``trace.airspeed_sensor_failed`` (loiter draws) forces the ``no_sensor`` fault.
 - The attitude ``q0..q3`` is the estimator's (:mod:`fwland.sensing.attitude`: truth plus a
   small seeded error), received from the first cycle; only px4-main reads it.
@@ -47,6 +52,7 @@ from fwland.sensing.estimation import (
 from fwland.sensing.sensors import (
     G_M_S2,
     ImuSamples,
+    estimator_accel_norm,
     simulate_imu,
     simulate_pitot,
     simulate_velocity,
@@ -119,6 +125,7 @@ def airspeed_signals(trace: Trace, sensor: SensorConfig, *, seed: int) -> Airspe
 
 def _launch_waiting(
     trace: Trace,
+    imu: ImuSamples,
     t_s: FloatArray,
     armed: npt.NDArray[np.bool_],
     profile: str,
@@ -130,7 +137,8 @@ def _launch_waiting(
     ps = (params if params is not None else make_params(profile)).with_values(
         {"FW_LAUN_DETCN_ON": 1.0}
     )
-    acc = np.sqrt(trace.a_north_m_s2**2 + trace.a_east_m_s2**2 + trace.a_down_m_s2**2)
+    # launch_waiting takes the mode manager's 50 Hz samples of these cycles itself.
+    acc = estimator_accel_norm(trace, imu)
     acc_c = hold(trace.t_s, acc, t_s, 0.0, tolerance_s=CLOCK_TOLERANCE_S).astype(np.float64)
     return np.asarray(launch_waiting(t_s, acc_c, armed, ps), dtype=bool)
 
@@ -144,17 +152,40 @@ def build_detector_inputs(
     seed: int,
     params: ParamSet | None = None,
 ) -> DetectorInputs:
-    """The SPEC 9.1 detector-cycle table of one simulated run at the profile's rate."""
+    """The detector-cycle table (docs/file-formats.md) of one simulated run at the profile's
+    rate."""
+    return build_detector_inputs_paths(
+        trace,
+        sensor=sensor,
+        airspeed_paths=(airspeed_path,),
+        profile=profile,
+        seed=seed,
+        params=params,
+    )[airspeed_path]
+
+
+def build_detector_inputs_paths(
+    trace: Trace,
+    *,
+    sensor: SensorConfig,
+    airspeed_paths: tuple[str, ...],
+    profile: str,
+    seed: int,
+    params: ParamSet | None = None,
+) -> dict[str, DetectorInputs]:
+    """:func:`build_detector_inputs` for several airspeed paths of the same run: the IMU,
+    velocity and launch input are computed once (they do not depend on the path)."""
+    for path in airspeed_paths:
+        check_airspeed_path(path)
     t = cycle_times(trace, get_profile(profile).rate_hz)
     sensor = effective_sensor(trace, sensor)
     imu = simulate_imu(trace, sensor, seed=seed)
     vel = simulate_velocity(trace, sensor, seed=seed)
-    air = estimate_airspeed(trace, sensor, airspeed_path, seed=seed, imu=imu)
     # the first cycle is the first trace sample
     idx = np.maximum(hold_index(trace.t_s, t, tolerance_s=CLOCK_TOLERANCE_S), 0)
     armed = np.asarray(trace.armed[idx], dtype=bool)
     no_pub = math.nan if sensor.fault == "no_sensor" else 0.0  # PX4's zero-initialised topic
-    cols = {
+    shared = {
         "t_s": t,
         "armed": armed,
         "vx_m_s": vel.v_north_m_s[idx],
@@ -162,18 +193,24 @@ def build_detector_inputs(
         "vz_m_s": vel.v_down_m_s[idx],
         "v_xy_valid": vel.v_xy_valid[idx],
         "lpos_age_s": np.zeros(t.size),
-        "airspeed_m_s": hold(air.t_s, air.tas_m_s, t, no_pub, tolerance_s=CLOCK_TOLERANCE_S),
-        "airspeed_valid": hold(air.t_s, air.valid, t, False, tolerance_s=CLOCK_TOLERANCE_S),
         "ax_m_s2": imu.f_x_m_s2[idx],
         "ay_m_s2": imu.f_y_m_s2[idx],
         "az_m_s2": imu.f_z_m_s2[idx],
         "wx_rad_s": imu.p_rad_s[idx],
         "wy_rad_s": imu.q_rad_s[idx],
         "wz_rad_s": imu.r_rad_s[idx],
-        "launch_waiting": _launch_waiting(trace, t, armed, profile, params),
-        "runway_clamp": np.zeros(t.size, dtype=bool),
+        "launch_waiting": _launch_waiting(trace, imu, t, armed, profile, params),
+        "runway_clamp": np.asarray(trace.runway_clamp[idx], dtype=bool)
+        & get_profile(profile).launch_clamp,
     }
     att = simulate_attitude(trace, seed=seed)
-    cols |= {f"q{i}": att.q[i][idx] for i in range(4)}
-    cols["q_received"] = att.received[idx]
-    return DetectorInputs.from_columns(cols)
+    shared |= {f"q{i}": att.q[i][idx] for i in range(4)}
+    shared["q_received"] = att.received[idx]
+    out: dict[str, DetectorInputs] = {}
+    for path in airspeed_paths:
+        air = estimate_airspeed(trace, sensor, path, seed=seed, imu=imu)
+        cols = dict(shared)
+        cols["airspeed_m_s"] = hold(air.t_s, air.tas_m_s, t, no_pub, tolerance_s=CLOCK_TOLERANCE_S)
+        cols["airspeed_valid"] = hold(air.t_s, air.valid, t, False, tolerance_s=CLOCK_TOLERANCE_S)
+        out[path] = DetectorInputs.from_columns(cols)
+    return out

@@ -39,12 +39,14 @@ JSBSim interface shared by all three models (property names C writes/reads):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
 
 from fwland.core.errors import FwlandError
+from fwland.core.trace import Vibration
 
 #: Environment variable that overrides :func:`aircraft_dir`.
 AIRCRAFT_DIR_ENV = "FWLAND_AIRCRAFT_DIR"
@@ -68,7 +70,27 @@ class LinearAero:
 
 
 HAND_SCENARIOS: tuple[str, ...] = ("approach", "hand_launch", "loiter", "ground_wind")
-RUNWAY_SCENARIOS: tuple[str, ...] = ("approach", "loiter", "ground_wind")
+RUNWAY_SCENARIOS: tuple[str, ...] = ("approach", "runway_takeoff", "loiter", "ground_wind")
+
+#: IMU vibration measured in the bundled real log ``tests/data/ulog/fw_f16_v1.11.3_takeoff.ulg``
+#: (RC F-16 on wheels, PX4 v1.11.3), fitted by :func:`fwland.study.calibration.fit_vibration`
+#: (``tests/integration/test_calibration.py`` checks these numbers against the log): the motor's
+#: share from standing with the motor at 14 % throttle (0.14 m/s^2) and from the flight above
+#: 5 Hz at 43 % (0.35 m/s^2), the ground's from 1 s windows of the taxi and the takeoff roll
+#: (1.7 m/s^2 at 1.3 m/s, 2.9 at 7.7 m/s). Its surface (unknown; a grass strip or a rough
+#: runway) is the reference roughness 1 (``fwland.sim.scenarios.SURFACE_ROUGHNESS``).
+F16_LOG_VIBRATION = Vibration(
+    motor_m_s2=0.72,
+    motor_exponent=0.87,
+    ground_horizontal_m_s2=3.2,
+    ground_vertical_m_s2=7.2,
+    ground_speed_scale_m_s=1.75,
+    gyro_rad_s_per_m_s2=0.08,
+)
+#: Assumption for the open pusher propellers on the two foam flying wings (no log of either):
+#: twice the F-16's (a ducted fan) motor vibration; the belly slide is shaken like the F-16's
+#: wheels on the same ground.
+FOAM_PUSHER_VIBRATION = dataclasses.replace(F16_LOG_VIBRATION, motor_m_s2=1.44)
 
 
 @dataclass(frozen=True)
@@ -81,7 +103,9 @@ class Airframe:
     ``max_touchdown_pitch_deg`` is the pitch above which the tail contact strikes first;
     ``sliding_mu_model`` is the sliding coefficient written in the XML (the per-run factor is
     ``mu_drawn / sliding_mu_model``); ``physics_dt_s`` is the recommended JSBSim step; ``aero``
-    the model's linear aerodynamics.
+    the model's linear aerodynamics. ``pitot_position_m`` is the pitot's tip relative to the CG
+    (body FRD, m) and ``pitot_height_m`` its height above the ground when parked (measured on
+    the model); ``vibration`` the IMU vibration at the reference roughness (docs/sensors.md).
     """
 
     name: str
@@ -116,6 +140,9 @@ class Airframe:
     static_mu_model: float
     physics_dt_s: float
     aero: LinearAero
+    pitot_position_m: tuple[float, float, float]
+    pitot_height_m: float
+    vibration: Vibration
 
     @property
     def max_deflection_rad(self) -> float:
@@ -165,7 +192,7 @@ AIRFRAMES: dict[str, Airframe] = {
         span_m=2.1,
         wing_area_m2=0.75,
         chord_m=0.3571,
-        stall_speed_m_s=9.26,  # measured on the model
+        stall_speed_m_s=8.80,  # measured on the model
         cruise_speed_m_s=18.0,
         launch="hand",
         landing="belly",
@@ -190,6 +217,10 @@ AIRFRAMES: dict[str, Airframe] = {
         static_mu_model=0.5,
         physics_dt_s=1.0 / 400.0,
         aero=LinearAero(cl0=0.0867, cla=4.020, clde=0.2781, cm0=0.02275, cma=-0.4629, cmde=-0.2292),
+        # assumed: pitot at the nose tip, just above the belly (photos of X8 builds; no data)
+        pitot_position_m=(0.32, 0.0, -0.035),
+        pitot_height_m=0.10,
+        vibration=FOAM_PUSHER_VIBRATION,
     ),
     "zagi": Airframe(
         name="zagi",
@@ -199,7 +230,7 @@ AIRFRAMES: dict[str, Airframe] = {
         span_m=1.4224,
         wing_area_m2=0.2589,
         chord_m=0.3302,
-        stall_speed_m_s=11.43,  # measured on the model
+        stall_speed_m_s=10.89,  # measured on the model
         cruise_speed_m_s=15.0,
         launch="hand",
         landing="belly",
@@ -231,6 +262,10 @@ AIRFRAMES: dict[str, Airframe] = {
             cma=-0.5675,
             cmde=-0.3254,
         ),
+        # assumed: pitot on a short mast at the nose of the thin foam wing (no data)
+        pitot_position_m=(0.24, 0.0, -0.06),
+        pitot_height_m=0.10,
+        vibration=FOAM_PUSHER_VIBRATION,
     ),
     "aerosonde": Airframe(
         name="aerosonde",
@@ -240,7 +275,7 @@ AIRFRAMES: dict[str, Airframe] = {
         span_m=2.8956,
         wing_area_m2=0.55,
         chord_m=0.18994,
-        stall_speed_m_s=16.06,  # measured on the model
+        stall_speed_m_s=15.46,  # measured on the model
         cruise_speed_m_s=25.0,
         launch="runway",
         landing="wheels",
@@ -265,6 +300,10 @@ AIRFRAMES: dict[str, Airframe] = {
         static_mu_model=0.8,
         physics_dt_s=1.0 / 400.0,
         aero=LinearAero(cl0=0.23, cla=5.61, clde=0.13, cm0=0.0135, cma=-2.74, cmde=-0.99),
+        # assumed: pitot at the nose above the added tricycle gear (the real aircraft has none)
+        pitot_position_m=(0.55, 0.0, -0.05),
+        pitot_height_m=0.32,
+        vibration=F16_LOG_VIBRATION,
     ),
 }
 

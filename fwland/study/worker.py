@@ -30,12 +30,27 @@ from fwland.metrics.definitions import (
 from fwland.metrics.fast import run_metrics
 from fwland.metrics.truth import truth_at
 from fwland.sensing.config import SensorConfig
-from fwland.sensing.cycles import build_detector_inputs
+from fwland.sensing.cycles import build_detector_inputs_paths
 from fwland.sim.scenarios import draw_scenario
 from fwland.sim.simulator import simulate
 from fwland.study.faults import maybe_inject
 from fwland.study.plan import SimTask
 from fwland.study.tasks import TaskFailure
+
+#: Measured facts of a flight (its ``events.json`` meta) kept per run in the run store and in
+#: ``<airframe>_runs.csv`` as ``fact_<name>``: the rocking after rest, the release and lift-off
+#: airspeeds, the touchdown sink rate (nan where the flight has none).
+RUN_FACTS: tuple[str, ...] = (
+    "rocking_p95_rad_s",
+    "release_airspeed_m_s",
+    "liftoff_airspeed_m_s",
+    "touchdown_sink_m_s",
+)
+
+
+def run_facts(trace: Trace) -> dict[str, float]:
+    """The :data:`RUN_FACTS` of a flight, floats (nan where absent)."""
+    return {k: float(trace.meta.get(k, float("nan"))) for k in RUN_FACTS}
 
 
 def metrics_record(m: RunMetrics) -> dict[str, list[float]]:
@@ -86,18 +101,44 @@ def evaluate_trace(
 
     ``points``: ParamSets of one profile; returns metrics with arrays ``(len(points),)``.
     """
-    inputs = build_detector_inputs(
+    return evaluate_trace_paths(
+        trace,
+        points,
+        sensor=sensor,
+        airspeed_paths=(airspeed_path,),
+        profile=profile,
+        seed=seed,
+        base=base,
+    )[airspeed_path]
+
+
+def evaluate_trace_paths(
+    trace: Trace,
+    points: Sequence[ParamSet],
+    *,
+    sensor: SensorConfig,
+    airspeed_paths: tuple[str, ...],
+    profile: str,
+    seed: int,
+    base: ParamSet | None = None,
+) -> dict[str, RunMetrics]:
+    """:func:`evaluate_trace` for several airspeed paths, sharing the sensors that do not
+    depend on the path (IMU, velocity, launch input)."""
+    all_inputs = build_detector_inputs_paths(
         trace,
         sensor=sensor,
-        airspeed_path=airspeed_path,
+        airspeed_paths=airspeed_paths,
         profile=profile,
         seed=seed,
         params=base if base is not None else points[0],
     )
-    grid = run_grid(inputs, points)
-    truth = truth_at(trace, np.asarray(grid.t_s))
     disarm = np.array([float(p["COM_DISARM_LAND"]) for p in points])
-    return run_metrics(truth, grid, disarm)
+    out: dict[str, RunMetrics] = {}
+    for path, inputs in all_inputs.items():
+        grid = run_grid(inputs, points)
+        truth = truth_at(trace, np.asarray(grid.t_s))
+        out[path] = run_metrics(truth, grid, disarm)
+    return out
 
 
 def run_sim_point(task: SimTask) -> dict[str, Any]:
@@ -107,17 +148,17 @@ def run_sim_point(task: SimTask) -> dict[str, Any]:
     base, points = _points(task.profile, task.base_values, task.grid_names, task.point_values)
     run = task.run
     trace = simulate(draw_scenario(run.airframe, run.scenario, run.seed, run.draw_index))
-    out: dict[str, Any] = {"flags": {}, "metrics": {}}
-    for path in task.airspeed_paths:
-        m = evaluate_trace(
-            trace,
-            points,
-            sensor=task.sensor,
-            airspeed_path=path,
-            profile=task.profile,
-            seed=run.seed,
-            base=base,
-        )
+    out: dict[str, Any] = {"flags": {}, "metrics": {}, "facts": run_facts(trace)}
+    metrics = evaluate_trace_paths(
+        trace,
+        points,
+        sensor=task.sensor,
+        airspeed_paths=task.airspeed_paths,
+        profile=task.profile,
+        seed=run.seed,
+        base=base,
+    )
+    for path, m in metrics.items():
         out["flags"] = {f: bool(getattr(m, f)) for f in RUN_FLAGS}
         out["metrics"][path] = metrics_record(m)
     out["elapsed_s"] = time.perf_counter() - t0

@@ -69,7 +69,7 @@ def test_fly_writes_trace_events_and_plot(tmp_path: Path) -> None:
     assert ev["airframe"] == "zagi" and ev["seed"] == 3 and ev["jsbsim_version"] == "1.3.3"
     assert set(ev["events"]) == set(EVENT_NAMES)
     assert ev["events"]["t_release_s"] > ev["events"]["t_throw_s"] > 0
-    assert "throw_accel_m_s2" in ev["draw"] and isinstance(ev["failed_launch"], bool)
+    assert "throw_peak_m_s2" in ev["draw"] and isinstance(ev["failed_launch"], bool)
     png = (out / "flight.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
 
@@ -114,12 +114,14 @@ def test_help_has_an_example() -> None:
 def test_fly_with_px4_main_writes_the_attitude_for_detect(tmp_path: Path) -> None:
     """The simulated detector-cycle table carries the estimator's attitude (q0..q3), so
     ``fwland detect --profile px4-main`` runs on it; px4-main reads the hand launch's tilted
-    hold as about 0 m/s^2 where px4-1.18 reads the gravity leak."""
+    hold as about 0 m/s^2 where px4-1.18 reads the gravity leak. (Draw 0 of seed 1 has launch
+    detection off, so no launch clamp freezes the filters in the hand.)"""
     out = tmp_path / "m"
-    args = ["fly", "--airframe", "zagi", "--scenario", "hand_launch", "--seed", "3", "--no-plot"]
+    args = ["fly", "--airframe", "zagi", "--scenario", "hand_launch", "--seed", "1", "--no-plot"]
     code, _, err = run(*args, "--profile", "px4-main", "-o", str(out))
     assert code == 0, err
     inputs = out / "detector_inputs.csv"
+    assert json.loads((out / "events.json").read_text())["draw"]["launch_detection_on"] is False
     header = inputs.read_text().splitlines()[0].split(",")
     assert {"q0", "q1", "q2", "q3", "q_received"} <= set(header)
     f_acc = {}
@@ -129,5 +131,5 @@ def test_fly_with_px4_main_writes_the_attitude_for_detect(tmp_path: Path) -> Non
         assert code == 0, err
         with dst.open() as f:
             rows = list(csv.DictReader(f))
-        f_acc[profile] = [float(r["f_accel_m_s2"]) for r in rows[50:150]]  # in the hand
+        f_acc[profile] = [float(r["f_accel_m_s2"]) for r in rows[50:150]]  # in the hand, no clamp
     assert max(f_acc["px4-main"]) < 1.0 and min(f_acc["px4-1.18"]) > max(f_acc["px4-main"])
