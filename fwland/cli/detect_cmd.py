@@ -13,6 +13,7 @@ from fwland.detector.fast import run_fast
 from fwland.detector.inputs import rate_note
 from fwland.detector.model import DetectorOutput
 from fwland.io.cyclecsv import read_inputs_csv, write_output_csv
+from fwland.io.files import check_not_an_input, output_target
 from fwland.io.paramsfile import read_params_file
 
 PROFILE_NAMES = ", ".join(PROFILES)
@@ -65,6 +66,8 @@ def detect_command(
 ) -> None:
     if not output:
         raise FwlandError("missing -o OUTPUT.csv (example: fwland detect cycles.csv -o out.csv)")
+    check_not_an_input([("-o", output)], {"INPUT.csv": input_csv, "--params": params_file})
+    output_target(output)  # a directory or socket is refused before any work
     get_profile(profile)
     file_values = read_params_file(params_file, profile).values if params_file else {}
     sets = parse_assignments(assignments, profile)

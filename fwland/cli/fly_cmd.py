@@ -37,7 +37,7 @@ from fwland.sim.scenarios import SCENARIO_NAMES
     "--output",
     "out_dir",
     required=True,
-    type=click.Path(file_okay=False),
+    metavar="DIR",
     help="Output directory (created).",
 )
 def fly_command(
@@ -63,6 +63,9 @@ def fly_command(
     """
     from fwland.sensing.config import SensorConfig
     from fwland.sim.flight import fly_to_dir
+    from fwland.study.checks import check_output_dir
+
+    check_output_dir(out_dir)  # before the flight: a file there is refused at once
 
     sensor_config = SensorConfig(airspeed_sensor=sensor, fault=fault)
 

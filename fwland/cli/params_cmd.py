@@ -7,6 +7,7 @@ import click
 from fwland.core.grid import parse_assignments
 from fwland.core.params import format_table, make_params, merge_values
 from fwland.core.profiles import DEFAULT_PROFILE, PROFILES, get_profile, profiles_table
+from fwland.io.files import check_not_an_input, output_target
 from fwland.io.paramsfile import read_params_file, write_params_file
 
 PROFILE_NAMES = ", ".join(PROFILES)
@@ -55,13 +56,12 @@ def params_command(
         click.echo(profiles_table())
         return
     get_profile(profile)
+    if output is not None:
+        check_not_an_input([("-o", output)], {"--params": params_file})
+        output_target(output)  # a directory or socket is refused before any work
     base = read_params_file(params_file, profile) if params_file else None
-    if base is not None and base.unknown:
-        click.echo(
-            f"fwland: note: {len(base.unknown)} parameter(s) in {params_file} are not modelled "
-            f"and are kept unchanged (e.g. {', '.join(base.unknown[:3])})",
-            err=True,
-        )
+    if base is not None and base.n_unknown:
+        click.echo(f"fwland: note: {base.unknown_note()}", err=True)
     sets = parse_assignments(assignments, profile)
     ps = make_params(profile, merge_values(profile, base.values if base else {}, sets))
     if output is None:

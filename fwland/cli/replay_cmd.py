@@ -8,17 +8,20 @@ from pathlib import Path
 import click
 
 from fwland.core.grid import parse_assignments, parse_grid
+from fwland.io.files import check_not_an_input
 from fwland.logs.replay import DEFAULT_TOLERANCE_S, replay
-from fwland.logs.replay_files import format_report, write_outputs
+from fwland.logs.replay_files import OUTPUT_NAMES, format_report, write_outputs
+from fwland.study.checks import check_input_file, check_output_dir
 
 
 @click.command(name="replay")
-@click.argument("log", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("log", type=click.Path(path_type=Path))
 @click.option(
     "-o",
     "--out",
     "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=click.Path(path_type=Path),
+    metavar="DIR",
     default=None,
     help="Output directory [default: ./<LOG stem>_replay].",
 )
@@ -77,6 +80,11 @@ def replay_command(
       fwland replay flight.ulg -o replay/
       fwland replay flight.ulg --set LNDFW_AIRSPD_MAX=6 --grid LNDFW_VEL_XY_MAX=3:6:0.5
     """
+    target = out_dir if out_dir is not None else Path(f"{log.stem}_replay")
+    if log.exists():  # (a missing log is the reader's "no such log file")
+        check_input_file(log, option="LOG", hint="give a .ulg file")
+    check_output_dir(target)
+    check_not_an_input([("-o", target / name) for name in OUTPUT_NAMES], {"LOG": log})
     # with --profile auto the ranges are checked once the log has chosen the profile
     known = None if profile == "auto" else profile
     result = replay(
@@ -87,7 +95,6 @@ def replay_command(
         tolerance_s=tolerance_s,
         allow_truncated=allow_truncated,
     )
-    target = out_dir if out_dir is not None else Path(f"{log.stem}_replay")
     paths = write_outputs(result, target, plot=not no_plot)
     click.echo(format_report(result))
     click.echo("wrote:    " + ", ".join(str(p) for p in paths))

@@ -75,8 +75,8 @@ def _progress_bar(enabled: bool) -> tuple[Any, Any]:
 @click.option(
     "--params",
     "params_file",
-    type=click.Path(dir_okay=False),
     default=None,
+    metavar="FILE",
     help="Base values from your vehicle's QGC .params file.",
 )
 @click.option("--profile", default="px4-1.18", show_default=True, help="PX4 detector profile.")
@@ -112,7 +112,7 @@ def _progress_bar(enabled: bool) -> tuple[Any, Any]:
     "output_dir",
     default="reports",
     show_default=True,
-    type=click.Path(file_okay=False),
+    metavar="DIR",
     help="Output directory.",
 )
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary table.")

@@ -13,6 +13,12 @@ import numpy.typing as npt
 #: time counts as at it in the sensing stage's holds (PX4 log times are exact and use 0).
 CLOCK_TOLERANCE_S = 1e-9
 
+#: The largest |time| (s) a detector input may have: 2**33 s, about 272 years. Below it a float64
+#: time resolves every microsecond, so ``round(t_s * 1e6)`` is PX4's integer microsecond clock
+#: exactly, and adding any delay fwland accepts (at most a day) stays far inside int64. Unix
+#: epoch times (about 1.7e9 s) fit; beyond it the int64 clock would overflow or lose cycles.
+MAX_CLOCK_S = 2.0**33
+
 #: Array types of every table (time on axis 0).
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]

@@ -25,6 +25,7 @@ from types import MappingProxyType
 from fwland.core.errors import ParamError
 from fwland.core.profiles import (
     DEFAULT_PROFILE,
+    FWLAND_TIME_LIMIT_S,
     MAV_PARAM_TYPE_INT32,
     MAV_PARAM_TYPE_REAL32,
     PARAMETER_ROWS,
@@ -35,14 +36,18 @@ from fwland.core.profiles import (
 
 #: The two PX4 names of the horizontal-acceleration threshold (SPEC 2.4).
 ACCEL_NAMES = ("LNDFW_XYACC_MAX", "LNDFW_VELI_MAX")
+#: The largest float32: PX4 stores every parameter as a float32 (or int32) value.
+FLOAT32_MAX = 3.4028234663852886e38
 
 
 @dataclass(frozen=True)
 class ParamSpec:
     """One PX4 parameter in one profile (SPEC 2.4).
 
-    ``min``/``max`` are inclusive; ``-inf``/``inf`` mean no bound. ``aliases`` are other
-    accepted names (LNDFW_VELI_MAX <-> LNDFW_XYACC_MAX).
+    ``min``/``max`` are inclusive; ``-inf``/``inf`` mean no bound. ``min_own``/``max_own``
+    mark a bound that is fwland's own, not PX4's (the time-parameter limit of
+    :meth:`~fwland.core.profiles.ParamRow.bounds`). ``aliases`` are other accepted names
+    (LNDFW_VELI_MAX <-> LNDFW_XYACC_MAX).
     """
 
     name: str
@@ -54,6 +59,8 @@ class ParamSpec:
     profile: str
     mav_type: int = MAV_PARAM_TYPE_REAL32
     aliases: tuple[str, ...] = ()
+    min_own: bool = False
+    max_own: bool = False
 
     @property
     def is_integer(self) -> bool:
@@ -61,9 +68,9 @@ class ParamSpec:
         return self.mav_type == MAV_PARAM_TYPE_INT32
 
     def range_text(self) -> str:
-        """``[2, 30] m/s`` style, ``-`` for a missing bound."""
-        lo = "-" if math.isinf(self.min) else _fmt(self.min)
-        hi = "-" if math.isinf(self.max) else _fmt(self.max)
+        """``[2, 30] m/s`` style, ``-`` for a missing bound, ``*`` after a bound of fwland's own."""
+        lo = "-" if math.isinf(self.min) else _fmt(self.min) + ("*" if self.min_own else "")
+        hi = "-" if math.isinf(self.max) else _fmt(self.max) + ("*" if self.max_own else "")
         return f"[{lo}, {hi}] {self.unit}"
 
     def check(self, value: float, given_name: str | None = None) -> float:
@@ -77,7 +84,12 @@ class ParamSpec:
         if not self.min <= v <= self.max:
             raise ParamError(
                 f"{shown} = {_fmt(v)} {self.unit} is outside the {self.profile} range "
-                f"{self.range_text()}; {self._hint()}"
+                f"{self.range_text()}{self._own_note(v)}; {self._hint()}"
+            )
+        if abs(v) > FLOAT32_MAX:
+            raise ParamError(
+                f"{shown} = {_fmt(v)} {self.unit} does not fit a float32 (PX4 stores its "
+                f"parameters as float32, at most {FLOAT32_MAX:.7g}); {self._hint()}"
             )
         if self.is_integer and not v.is_integer():
             raise ParamError(f"{shown} = {_fmt(v)} must be a whole number (0 or 1); {self._hint()}")
@@ -85,6 +97,16 @@ class ParamSpec:
 
     def _hint(self) -> str:
         return f"list them with 'fwland params --profile {self.profile}'"
+
+    def _own_note(self, v: float) -> str:
+        """Why a bound marked ``*`` is there, when ``v`` broke it."""
+        own = (v > self.max and self.max_own) or (v < self.min and self.min_own)
+        if not own:
+            return ""
+        return (
+            f" (* PX4 sets no such bound; {_fmt(FWLAND_TIME_LIMIT_S)} s is fwland's own limit "
+            "for time parameters, which keeps the detector's microsecond clock exact)"
+        )
 
 
 def _fmt(v: float) -> str:
@@ -94,11 +116,15 @@ def _fmt(v: float) -> str:
 
 def _build_specs(profile: Profile) -> Mapping[str, ParamSpec]:
     specs: dict[str, ParamSpec] = {}
-    for name, (default, lo, hi) in profile.params.items():
+    for name, rng in profile.params.items():
         row = PARAMETER_ROWS[name]
+        b = row.bounds(rng)
         unit, mav_type, doc = row.unit, row.mav_type, row.description
         aliases = tuple(a for a in ACCEL_NAMES if a != name) if name in ACCEL_NAMES else ()
-        specs[name] = ParamSpec(name, unit, default, lo, hi, doc, profile.name, mav_type, aliases)
+        specs[name] = ParamSpec(
+            name, unit, b.default, b.min, b.max, doc, profile.name, mav_type, aliases,
+            b.min_own, b.max_own,
+        )  # fmt: skip
     return MappingProxyType(specs)
 
 
@@ -112,16 +138,30 @@ def param_specs(profile: str = DEFAULT_PROFILE) -> Mapping[str, ParamSpec]:
     return _SPECS[profile]
 
 
+_NAMES: dict[str, Mapping[str, str]] = {}
+
+
+def known_names(profile: str = DEFAULT_PROFILE) -> Mapping[str, str]:
+    """Every upper-case name ``profile`` accepts (PX4 names and aliases) -> its PX4 name."""
+    if profile not in _NAMES:
+        names = {}
+        for spec in param_specs(profile).values():
+            names.update(dict.fromkeys((spec.name, *spec.aliases), spec.name))
+        _NAMES[profile] = MappingProxyType(names)
+    return _NAMES[profile]
+
+
 def canonical_name(name: str, profile: str = DEFAULT_PROFILE) -> str:
     """The profile's PX4 name for ``name`` (case-insensitive, aliases resolved)."""
-    specs = param_specs(profile)
-    key = name.strip().upper()
-    if key in specs:
-        return key
-    for spec in specs.values():
-        if key in spec.aliases:
-            return spec.name
-    raise ParamError(_unknown_message(name, profile))
+    canon = known_names(profile).get(name.strip().upper())
+    if canon is None:
+        raise ParamError(_unknown_message(name, profile))
+    return canon
+
+
+def close_names(name: str, profile: str = DEFAULT_PROFILE, n: int = 3) -> list[str]:
+    """Up to ``n`` names of ``profile`` closest to ``name`` (the suggestion of a typo)."""
+    return difflib.get_close_matches(name.strip().upper(), list(known_names(profile)), n, 0.5)
 
 
 def display_name(name: str, profile: str = DEFAULT_PROFILE) -> str:
@@ -135,9 +175,7 @@ def display_name(name: str, profile: str = DEFAULT_PROFILE) -> str:
 
 
 def _unknown_message(name: str, profile: str) -> str:
-    specs = param_specs(profile)
-    known = list(specs) + [a for s in specs.values() for a in s.aliases]
-    close = difflib.get_close_matches(name.strip().upper(), known, n=3, cutoff=0.5)
+    close = close_names(name, profile)
     elsewhere = [p for p in PROFILES if p != profile and name.strip().upper() in param_specs(p)]
     msg = f"unknown parameter {name!r} in profile {profile}"
     prof = PROFILES.get(profile)
@@ -267,5 +305,10 @@ def format_table(params: ParamSet) -> str:
     for r in rows:
         lines.append(
             "  ".join(c.ljust(w) for c, w in zip(r[:4], widths, strict=True)) + "  " + r[4]
+        )
+    if any(s.min_own or s.max_own for s in param_specs(params.profile).values()):
+        lines.append(
+            f"* fwland's own limit: PX4 sets no bound there; time parameters stay within "
+            f"+-{_fmt(FWLAND_TIME_LIMIT_S)} s (one day) so the microsecond clock stays exact"
         )
     return "\n".join(lines)

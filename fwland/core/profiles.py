@@ -40,6 +40,31 @@ _INT, _REAL = MAV_PARAM_TYPE_INT32, MAV_PARAM_TYPE_REAL32
 TABLE_PROFILES: tuple[str, ...] = ("px4-1.18", "px4-1.8", "px4-1.11")
 
 
+#: fwland's own bound on every time parameter (unit ``s``) where PX4 declares none (or a wider
+#: one): one day. PX4 turns a time parameter into ``(uint64)(f32(value) * 1e6f)`` microseconds;
+#: unbounded, a value like 1e13 s overflows the detector's int64 microsecond clock. A day is far
+#: beyond any real trigger or disarm time and keeps ``t + delay`` exact for every time fwland
+#: accepts (:data:`fwland.core.arrays.MAX_CLOCK_S`). It is a property of the table: a row added
+#: with unit ``s`` (e.g. a multicopter trigger time) gets it without further code.
+FWLAND_TIME_LIMIT_S = 86_400.0
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """The (default, min, max) fwland enforces for one parameter in one profile.
+
+    PX4's range from :data:`PARAMETERS`, except that a time parameter's missing (infinite) bound
+    becomes fwland's own ``-/+`` :data:`FWLAND_TIME_LIMIT_S`; ``min_own`` / ``max_own`` say
+    which bound is fwland's and not PX4's (messages and the ``fwland params`` table say so).
+    """
+
+    default: float
+    min: float
+    max: float
+    min_own: bool = False
+    max_own: bool = False
+
+
 @dataclass(frozen=True)
 class ParamRow:
     """One row of the parameter table: a PX4 parameter and its (default, min, max) per profile.
@@ -62,6 +87,21 @@ class ParamRow:
         """(default, min, max) in ``profile`` (a :data:`TABLE_PROFILES` name), or None."""
         return self.ranges[TABLE_PROFILES.index(profile)]
 
+    @property
+    def is_time(self) -> bool:
+        """A time parameter (unit ``s``): bounded by :data:`FWLAND_TIME_LIMIT_S` at least."""
+        return self.unit == "s"
+
+    def bounds(self, rng: Range) -> Bounds:
+        """The range fwland enforces for this row given PX4's ``rng`` (see :class:`Bounds`)."""
+        default, lo, hi = rng
+        lo_own = hi_own = False
+        if self.is_time and lo < -FWLAND_TIME_LIMIT_S:
+            lo, lo_own = -FWLAND_TIME_LIMIT_S, True
+        if self.is_time and hi > FWLAND_TIME_LIMIT_S:
+            hi, hi_own = FWLAND_TIME_LIMIT_S, True
+        return Bounds(default, lo, hi, lo_own, hi_own)
+
 
 _: None = None  # a release without the parameter
 # fmt: off
@@ -82,9 +122,11 @@ PARAMETERS: tuple[ParamRow, ...] = (
              "conditions must hold this long before landed is declared"),
     ParamRow("LNDFW_ROT_MAX",    "deg/s", _REAL, ((0.5, -INF, INF),   _,                  _),
              "body-rate limit, checked only when both speeds are invalid"),
-    ParamRow("COM_DISARM_LAND",  "s",     _REAL, ((2.0, -1.0, 20.0),  (-1.0, -1.0, 20.0), (2.0, -1.0, 20.0)),  # noqa: E501
+    # COM_DISARM_*: no min/max in PX4 (commander_params.yaml @2998ef22; v1.11-era
+    # commander_params.c the same); only v1.8's COM_DISARM_LAND had [-1, 20] (@min -1 @max 20)
+    ParamRow("COM_DISARM_LAND",  "s",     _REAL, ((2.0, -INF, INF),   (-1.0, -1.0, 20.0), (2.0, -INF, INF)),   # noqa: E501
              "auto-disarm after landed this long (after a takeoff); <=0 off"),
-    ParamRow("COM_DISARM_PRFLT", "s",     _REAL, ((-1.0, -1.0, 20.0), (-1.0, -1.0, 20.0), (-1.0, -1.0, 20.0)), # noqa: E501
+    ParamRow("COM_DISARM_PRFLT", "s",     _REAL, ((-1.0, -INF, INF),  (-1.0, -1.0, 20.0), (-1.0, -INF, INF)),  # noqa: E501
              "auto-disarm if no takeoff this long after arming; <=0 off"),
     ParamRow("FW_LAUN_DETCN_ON", "bool",  _INT,  ((0.0, 0.0, 1.0),    _,                  _),
              "launch detection (hand/catapult) on; holds landed meanwhile"),

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fwland.core.arrays import BoolArray, FloatArray, freeze_fields
+from fwland.core.arrays import MAX_CLOCK_S, BoolArray, FloatArray, freeze_fields
 from fwland.core.profiles import Profile
 
 #: Columns in SPEC 9.1 order, with (dtype, required, default when optional).
@@ -66,6 +66,11 @@ class DetectorInputs:
                 raise ValueError(
                     f"DetectorInputs.{name} must be 1-D, got shape {getattr(self, name).shape}"
                 )
+        if self.t_s.size and not np.abs(self.t_s).max() <= MAX_CLOCK_S:
+            raise ValueError(
+                f"DetectorInputs.t_s must be finite and within +-{MAX_CLOCK_S:.0f} s "
+                "(the detector's integer microsecond clock)"
+            )
         if self.t_s.size > 1 and not np.all(np.diff(self.t_s) > 0):
             bad = int(np.argmax(~(np.diff(self.t_s) > 0))) + 1
             raise ValueError(

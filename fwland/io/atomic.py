@@ -4,6 +4,12 @@ Each write goes to a hidden temporary file in the target's directory (same file 
 flushed and fsynced, then ``os.replace``-d over the target, and the directory is fsynced. If the
 writer fails, the temporary file is removed and the old target, if any, is left untouched.
 
+Only a regular file (or a new name) is ever replaced (:func:`fwland.io.files.output_target`): a
+symlink to a file has the file it points to replaced, a character device (``/dev/null``) or a
+FIFO is written through instead, and a directory, block device or socket is refused. The
+temporaries are named ``.<name>.<random>.fwland-tmp[<suffix>]`` (:data:`TEMP_MARK`), so that
+:func:`remove_temporaries` deletes only files fwland wrote.
+
 The sweep's "complete" pattern (issue 6) built on it:
 
 1. At the start of a sweep, :func:`remove_stale` deletes the completion markers (the
@@ -22,12 +28,20 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
+import shutil
+import stat
 import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
+from fwland.io.files import check_replaceable, output_target
+
 _UMASK: int | None = None
+#: What marks a temporary file as fwland's: ``.<name>.<8 random chars>.fwland-tmp[<suffix>]``.
+TEMP_MARK = ".fwland-tmp"
+_TEMP_RE = re.compile(r"^\..+\.[a-z0-9_]{8}" + re.escape(TEMP_MARK) + r"(\.[A-Za-z0-9]+)?$")
 
 
 def _file_mode() -> int:
@@ -64,9 +78,15 @@ def atomic_open(
     """
     if mode not in ("w", "wb"):
         raise ValueError(f"atomic_open mode must be 'w' or 'wb', got {mode!r}")
-    target = Path(path)
-    fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    target, through = output_target(path)
     text = mode == "w"
+    if through:  # a character device or a FIFO: write into it, never replace it
+        with open(
+            target, mode, encoding=encoding if text else None, newline=newline if text else None
+        ) as f:
+            yield f
+        return
+    fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=TEMP_MARK)
     with (
         _replacing(Path(tmp_name), target),
         os.fdopen(
@@ -85,6 +105,7 @@ def _replacing(tmp: Path, target: Path) -> Iterator[None]:
     try:
         yield
         os.chmod(tmp, _file_mode())
+        check_replaceable(target)
         os.replace(tmp, target)
     except BaseException:
         with contextlib.suppress(OSError):
@@ -112,12 +133,22 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     For writers that insist on a file name; the temporary name keeps ``path``'s suffix so
     format detection by extension works.
     """
-    target = Path(path)
+    target, through = output_target(path)
+    where = None if through else target.parent  # a device's directory is no place for temps
     fd, tmp_name = tempfile.mkstemp(
-        dir=target.parent, prefix=f".{target.stem}.", suffix=f".tmp{target.suffix}"
+        dir=where, prefix=f".{target.stem}.", suffix=f"{TEMP_MARK}{target.suffix}"
     )
     os.close(fd)
     tmp = Path(tmp_name)
+    if through:
+        try:
+            yield tmp
+            with open(tmp, "rb") as src, open(target, "wb") as dst:
+                shutil.copyfileobj(src, dst)
+        finally:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+        return
     with _replacing(tmp, target):
         yield tmp
         with open(tmp, "rb+") as f:
@@ -138,12 +169,21 @@ def remove_stale(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
     return removed
 
 
+def is_temporary(name: str) -> bool:
+    """True for the name of a temporary file fwland's atomic writers make (:data:`TEMP_MARK`)."""
+    return _TEMP_RE.match(name) is not None
+
+
 def remove_temporaries(directory: str | os.PathLike[str]) -> list[Path]:
-    """Delete temporaries left in ``directory`` by writers killed mid-write (``.NAME.*.tmp*``)."""
+    """Delete fwland's own temporaries left in ``directory`` by writers killed mid-write.
+
+    Only regular files named like :func:`is_temporary` are deleted (not a user's ``.env.tmpl``
+    or ``.notes.tmp``, not symlinks).
+    """
     removed = []
-    for p in Path(directory).glob(".*.tmp*"):
-        if p.is_file() and ".tmp" in p.name:
-            with contextlib.suppress(OSError):
+    for p in Path(directory).glob(f".*{TEMP_MARK}*"):
+        with contextlib.suppress(OSError):
+            if is_temporary(p.name) and stat.S_ISREG(os.lstat(p).st_mode):
                 p.unlink()
                 removed.append(p)
     return removed

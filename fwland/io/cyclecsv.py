@@ -26,11 +26,13 @@ from typing import IO, Any
 import numpy as np
 import numpy.typing as npt
 
+from fwland.core.arrays import MAX_CLOCK_S
 from fwland.core.errors import InputFileError
 from fwland.detector.inputs import COLUMNS, DetectorInputs
 from fwland.detector.model import OUTPUT_COLUMNS, DetectorOutput
 from fwland.io.atomic import atomic_open
 from fwland.io.csvformat import FIXED_6, FLOAT32_9, bool_cells, exact_cells, printf_cells
+from fwland.io.files import read_input_text
 
 #: Columns whose values must be 0 or 1.
 BOOL_COLUMNS = tuple(name for name, (dtype, _r, _d) in COLUMNS.items() if dtype is np.bool_)
@@ -39,12 +41,8 @@ NO_NAN_COLUMNS = ("t_s", *BOOL_COLUMNS)
 
 
 def _read_text(path: str | os.PathLike[str]) -> str:
-    try:
-        return Path(path).read_text(encoding="utf-8-sig")  # tolerate a BOM (spreadsheets)
-    except FileNotFoundError:
-        raise InputFileError(f"{os.fspath(path)}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"cannot read {os.fspath(path)}: {exc}") from None
+    # a regular file only (fwland.io.files); tolerate a BOM (spreadsheets)
+    return read_input_text(path, encoding="utf-8-sig")
 
 
 def _split_header(text: str, source: str) -> tuple[list[str], str, int]:
@@ -61,8 +59,9 @@ def _split_header(text: str, source: str) -> tuple[list[str], str, int]:
     raise InputFileError(f"{source}: empty file, expected a header row (SPEC 9.1 columns)")
 
 
-def _locate_bad_cell(body: str, names: list[str], first_line: int, source: str) -> str:
-    """Slow path after the fast parser failed: find the first bad cell for the message."""
+def _locate_bad_cell(body: str, names: list[str], first_line: int, source: str) -> str | None:
+    """Slow path: the first row whose length differs from the header, or the first bad cell of
+    a known column (unknown columns are not parsed), for the message; None if all are fine."""
     for i, line in enumerate(body.splitlines()):
         if not line.strip() or line.lstrip().startswith("#"):
             continue
@@ -71,11 +70,13 @@ def _locate_bad_cell(body: str, names: list[str], first_line: int, source: str) 
         if len(cells) != len(names):
             return f"{where}: {len(cells)} values but the header has {len(names)} columns"
         for name, cell in zip(names, cells, strict=True):
+            if name not in COLUMNS:
+                continue
             try:
                 float(cell)
             except ValueError:
                 return f"{where}, column {name}: cannot parse {cell.strip()!r} as a number"
-    return f"{source}: unparsable content"
+    return None
 
 
 def parse_inputs_csv(text: str, source: str = "<csv>") -> DetectorInputs:
@@ -92,17 +93,31 @@ def parse_inputs_csv(text: str, source: str = "<csv>") -> DetectorInputs:
         )
     if not body.strip():
         raise InputFileError(f"{source}: no data rows after the header")
+    known = [i for i, name in enumerate(names) if name in COLUMNS]
+    extra = len(known) < len(names)  # unknown columns are ignored, whatever they hold
+    if extra:  # the parser then skips them, so check the row lengths here
+        problem = _locate_bad_cell(body, names, first_line, source)
+        if problem:
+            raise InputFileError(problem)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
-            data = np.loadtxt(io.StringIO(body), delimiter=",", dtype=np.float64, ndmin=2)
+            data = np.loadtxt(
+                io.StringIO(body),
+                delimiter=",",
+                dtype=np.float64,
+                ndmin=2,
+                usecols=known if extra else None,
+            )
     except ValueError:
-        raise InputFileError(_locate_bad_cell(body, names, first_line, source)) from None
+        problem = _locate_bad_cell(body, names, first_line, source)
+        raise InputFileError(problem or f"{source}: unparsable content") from None
     if data.shape[0] == 0:
         raise InputFileError(f"{source}: no data rows after the header")
-    if data.shape[1] != len(names):
-        raise InputFileError(_locate_bad_cell(body, names, first_line, source))
-    columns = {name: data[:, i] for i, name in enumerate(names) if name in COLUMNS}
+    if data.shape[1] != len(known):
+        problem = _locate_bad_cell(body, names, first_line, source)
+        raise InputFileError(problem or f"{source}: unparsable content")
+    columns = {names[i]: data[:, j] for j, i in enumerate(known)}
     _check_values(columns, source)
     return DetectorInputs.from_columns(columns)
 
@@ -123,6 +138,14 @@ def _check_values(columns: Mapping[str, npt.NDArray[np.float64]], source: str) -
                     f"{columns[name][row]:g} is not 0 or 1"
                 )
     t = columns["t_s"]
+    beyond = np.abs(t) > MAX_CLOCK_S
+    if beyond.any():
+        row = int(np.argmax(beyond))
+        raise InputFileError(
+            f"{source} data row {row + 1}, column t_s: {t[row]:.6g} s is beyond the detector's "
+            f"clock (|t_s| <= {MAX_CLOCK_S:.0f} s, about 272 years, in whole microseconds); "
+            "give times in seconds since the start of the recording"
+        )
     if t.size > 1 and not np.all(np.diff(t) > 0):
         row = int(np.argmax(~(np.diff(t) > 0))) + 1
         raise InputFileError(

@@ -15,9 +15,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fwland.core.errors import InputFileError, ParamError
-from fwland.core.params import canonical_name, make_params, param_specs
+from fwland.core.params import canonical_name, close_names, known_names, make_params, param_specs
 from fwland.core.profiles import DEFAULT_PROFILE, MAV_PARAM_TYPE_INT32
 from fwland.io.atomic import atomic_open
+from fwland.io.files import read_input_text
 
 
 @dataclass(frozen=True)
@@ -32,67 +33,114 @@ class ParamsEntry:
     mav_type: int
 
 
+#: Unknown names a :class:`ParamsFile` lists (the rest are counted): a vehicle's file has
+#: hundreds, and a huge file must not cost memory or time per name.
+MAX_LISTED_UNKNOWN = 20
+
+
 @dataclass(frozen=True)
 class ParamsFile:
     """A parsed .params file: every line kept, values for the names the profile knows.
 
     ``values`` maps the file's own names (known ones) to floats, ready for
-    :func:`make_params`; ``unknown`` lists the other names (reported, not fatal).
+    :func:`make_params`; ``entries`` are the data lines of those names; ``unknown`` lists the
+    first :data:`MAX_LISTED_UNKNOWN` other names and ``n_unknown`` counts them all (reported,
+    not fatal). ``text`` is the file's text (without a BOM); ``lines`` its lines.
     """
 
     source: str
     profile: str
-    lines: tuple[str, ...]
+    text: str
     entries: tuple[ParamsEntry, ...]
     values: Mapping[str, float]
     unknown: tuple[str, ...]
+    n_unknown: int = 0
+    first_ids: tuple[int, int] | None = None  # (Vehicle-Id, Component-Id) of the first data line
+
+    @property
+    def lines(self) -> tuple[str, ...]:
+        """The file's lines (as :meth:`str.splitlines` cuts them; line ``i`` is ``lines[i-1]``)."""
+        return tuple(self.text.splitlines())
 
     @property
     def vehicle_id(self) -> int | None:
         """Vehicle-Id of the first data line (None for a file without data lines)."""
-        return self.entries[0].vehicle_id if self.entries else None
+        return self.first_ids[0] if self.first_ids else None
 
     @property
     def component_id(self) -> int | None:
         """Component-Id of the first data line."""
-        return self.entries[0].component_id if self.entries else None
+        return self.first_ids[1] if self.first_ids else None
+
+    def unknown_note(self, n: int = 3) -> str:
+        """``"12 parameter(s) ... (e.g. A, B, C)"``, with the closest modelled name of up to
+        ``n`` unknown names that look like a typo of one (the search is bounded: at most
+        :data:`MAX_LISTED_UNKNOWN` names are looked at)."""
+        text = (
+            f"{self.n_unknown} parameter(s) in {self.source} are not modelled and are kept "
+            f"unchanged (e.g. {', '.join(self.unknown[:n])})"
+        )
+        typos = []
+        for name in self.unknown:
+            close = close_names(name, self.profile, n=1) if name.startswith(_MODELLED) else []
+            if close:
+                typos.append(f"{name} (closest: {close[0]})")
+            if len(typos) == n:
+                break
+        return text + (f"; check {', '.join(typos)}" if typos else "")
 
 
-def _parse_line(line: str, line_no: int, source: str) -> ParamsEntry:
+#: Name prefixes of the parameters fwland models: an unknown name with one may be a typo.
+_MODELLED = ("LNDFW_", "COM_DISARM", "FW_LAUN_")
+
+
+def _parse_line(line: str, line_no: int, source: str) -> tuple[int, int, str, float, int]:
+    """(Vehicle-Id, Component-Id, name, value, type) of one data line (ParamError if bad)."""
     fields = line.rstrip("\r\n").split("\t")
-    where = f"{source} line {line_no}"
     if len(fields) != 5:
         raise ParamError(
-            f"{where}: expected 5 TAB-separated fields (Vehicle-Id Component-Id Name Value "
-            f"Type), got {len(fields)}: {line.strip()[:60]!r}"
+            f"{source} line {line_no}: expected 5 TAB-separated fields (Vehicle-Id "
+            f"Component-Id Name Value Type), got {len(fields)}: {line.strip()[:60]!r}"
         )
     try:
-        vid, cid, mtype = int(fields[0]), int(fields[1]), int(fields[4])
-        value = float(fields[3])
+        return int(fields[0]), int(fields[1]), fields[2].strip(), float(fields[3]), int(fields[4])
     except ValueError:
-        raise ParamError(f"{where}: unparsable number in {line.strip()[:60]!r}") from None
-    return ParamsEntry(line_no, vid, cid, fields[2].strip(), value, mtype)
+        raise ParamError(
+            f"{source} line {line_no}: unparsable number in {line.strip()[:60]!r}"
+        ) from None
 
 
 def parse_params_text(
     text: str, profile: str = DEFAULT_PROFILE, source: str = "<params>"
 ) -> ParamsFile:
-    """Parse .params text; malformed lines and out-of-range known values -> ParamError."""
-    lines = tuple(text.splitlines())
+    """Parse .params text; malformed lines and out-of-range known values -> ParamError.
+
+    Every line is checked; only the modelled names' lines are kept as entries, and unknown
+    names cost no search (a file of millions of them reads in seconds).
+    """
+    text = text.removeprefix("\ufeff")  # a BOM (spreadsheets) is not data
+    names = known_names(profile)
     entries: list[ParamsEntry] = []
     values: dict[str, float] = {}
     unknown: list[str] = []
+    n_unknown = 0
+    first_ids: tuple[int, int] | None = None
     seen: dict[str, int] = {}  # canonical name -> line number
-    for i, line in enumerate(lines, start=1):
-        if not line.strip() or line.lstrip().startswith("#"):
+    for i, line in enumerate(text.splitlines(), start=1):
+        stripped = line.lstrip()
+        if not stripped or stripped[0] == "#":
             continue
-        entry = _parse_line(line, i, source)
+        vid, cid, name, value, mtype = _parse_line(line, i, source)
+        if first_ids is None:
+            first_ids = (vid, cid)
+        canon = names.get(name.upper())
+        if canon is None:
+            n_unknown += 1
+            if len(unknown) < MAX_LISTED_UNKNOWN:
+                unknown.append(name)
+            continue
+        entry = ParamsEntry(i, vid, cid, name, value, mtype)
         entries.append(entry)
-        try:
-            canon = canonical_name(entry.name, profile)
-        except ParamError:
-            unknown.append(entry.name)
-            continue
         if canon in seen:
             raise ParamError(
                 f"{source} line {i}: {entry.name} sets {canon} again (already on line "
@@ -103,15 +151,14 @@ def parse_params_text(
             values[entry.name.upper()] = param_specs(profile)[canon].check(entry.value, entry.name)
         except ParamError as exc:
             raise ParamError(f"{source} line {i}: {exc}") from None
-    return ParamsFile(source, profile, lines, tuple(entries), values, tuple(unknown))
+    return ParamsFile(
+        source, profile, text, tuple(entries), values, tuple(unknown), n_unknown, first_ids
+    )
 
 
 def read_params_file(path: str | os.PathLike[str], profile: str = DEFAULT_PROFILE) -> ParamsFile:
     """Read a QGroundControl .params file (SPEC 9.2). Unknown names are listed, not fatal."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"cannot read parameter file {os.fspath(path)}: {exc}") from None
+    text = read_input_text(path, "parameter file", encoding="utf-8-sig")  # a BOM is accepted
     return parse_params_text(text, profile, os.fspath(path))
 
 

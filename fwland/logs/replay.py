@@ -136,10 +136,15 @@ def log_params(
         for t, name, val in meta.changed_params
         if name.startswith(_LOG_PARAM_PREFIXES)
     ]
-    try:
-        base = make_params(profile.name, from_log)
+    replaced = {canonical_name(n, profile.name) for n in overrides}
+    kept = {k: v for k, v in from_log.items() if canonical_name(k, profile.name) not in replaced}
+    try:  # a --set value replaces the log's before it is checked (an absurd one included)
+        base = make_params(profile.name, kept)
     except ParamError as exc:
-        raise FwlandError(f"the log's parameters do not fit {profile.name}: {exc}") from exc
+        raise FwlandError(
+            f"the log's parameters do not fit {profile.name}: {exc}; or replace the log's "
+            "value with --set NAME=VALUE"
+        ) from exc
     params = base.with_values(dict(overrides)) if overrides else base
     return params, _origins(params, profile, from_log, overrides), tuple(notes)
 

@@ -99,6 +99,12 @@ def _num(x: float | None, digits: int, signed: bool = False) -> str:
 # --------------------------------------------------------------------------- files
 
 
+#: Every file a replay may write into its output directory.
+OUTPUT_NAMES = (
+    "detector_inputs.csv", "replay.params", "replay.csv", "replay.json", "grid.csv", "replay.png",
+)  # fmt: skip
+
+
 def write_outputs(res: ReplayResult, out_dir: str | Path, *, plot: bool = True) -> list[Path]:
     """Write detector_inputs.csv, replay.params (the replay's parameters, QGC format),
     replay.csv, replay.json, grid.csv (with a grid) and replay.png (``plot``) into ``out_dir``,
@@ -109,8 +115,7 @@ def write_outputs(res: ReplayResult, out_dir: str | Path, *, plot: bool = True) 
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise FwlandError(f"cannot create output directory {out}: {exc.strerror}") from exc
-    names = ("detector_inputs.csv", "replay.params", "replay.csv", "replay.json")
-    paths = [out / n for n in names]
+    paths = [out / n for n in OUTPUT_NAMES[:4]]
     cyclecsv.write_inputs_csv(paths[0], res.inputs)  # atomic itself
     values = {p.name: p.value for p in res.param_origins}
     write_params_file(paths[1], values, profile=res.profile.name)  # atomic itself

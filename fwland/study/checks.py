@@ -15,11 +15,13 @@ from __future__ import annotations
 import difflib
 import os
 import re
+import stat
 import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 from fwland.core.errors import FwlandError, InputFileError
+from fwland.io.files import file_kind
 
 #: grids larger than this are refused (a typo like STEP=0.0001 would take days)
 MAX_GRID_POINTS = 100_000
@@ -109,13 +111,19 @@ def check_grid(
     return size
 
 
-def check_input_file(path: str | os.PathLike[str], *, option: str) -> Path:
-    """An existing, readable regular file."""
+def check_input_file(
+    path: str | os.PathLike[str], *, option: str, hint: str = "give a file"
+) -> Path:
+    """An existing, readable regular file (not a directory, device, FIFO or socket)."""
     p = Path(path)
-    if not p.exists():
-        raise InputFileError(f"{option} {p}: no such file")
-    if not p.is_file():
-        raise InputFileError(f"{option} {p}: not a file")
+    try:
+        mode = os.stat(p).st_mode
+    except FileNotFoundError:
+        raise InputFileError(f"{option} {p}: no such file") from None
+    except OSError as exc:
+        raise InputFileError(f"{option} {p}: cannot be read ({exc.strerror})") from None
+    if not stat.S_ISREG(mode):
+        raise InputFileError(f"{option} {p}: it is {file_kind(mode)}, not a regular file; {hint}")
     try:
         with open(p, "rb"):
             pass

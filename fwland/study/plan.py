@@ -211,7 +211,7 @@ def _check_basics(c: SweepConfig) -> None:
 def _base_params(c: SweepConfig) -> ParamSet:
     values: dict[str, float] = {}
     if c.params_file is not None:
-        checks.check_input_file(c.params_file, option="--params")
+        checks.check_input_file(c.params_file, option="--params", hint="give a .params file")
         values.update(read_params_file(c.params_file, c.profile).values)
     base = make_params(c.profile, values)
     return base.with_values(dict(c.set_values)) if c.set_values else base

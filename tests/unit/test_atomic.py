@@ -79,10 +79,10 @@ def test_atomic_path_for_writers_that_want_a_name(tmp_path: Path) -> None:
 
 def test_remove_stale_and_temporaries(tmp_path: Path) -> None:
     (tmp_path / "zagi.json").write_text("{}")
-    (tmp_path / ".zagi.csv.abc123.tmp").write_text("half")
+    (tmp_path / ".zagi.csv.abcd1234.fwland-tmp").write_text("half")
     (tmp_path / "zagi.csv").write_text("keep")
     assert remove_stale([tmp_path / "zagi.json", tmp_path / "x8.json"]) == [tmp_path / "zagi.json"]
-    assert remove_temporaries(tmp_path) == [tmp_path / ".zagi.csv.abc123.tmp"]
+    assert remove_temporaries(tmp_path) == [tmp_path / ".zagi.csv.abcd1234.fwland-tmp"]
     assert os.listdir(tmp_path) == ["zagi.csv"]
 
 

@@ -22,7 +22,7 @@ def test_spec_2_4_defaults_and_ranges() -> None:
         "[2, 30] m/s",
     )
     assert s8["LNDFW_AIRSPD_MAX"].default == 8.0 and s8["LNDFW_VELI_MAX"].max == 10.0
-    assert s18["LNDFW_TRIG_TIME"].range_text() == "[0.1, -] s"
+    assert s18["LNDFW_TRIG_TIME"].range_text() == "[0.1, 86400*] s"  # * fwland's own limit
     assert s18["LNDFW_ROT_MAX"].unit == "deg/s"
     assert s18["FW_LAUN_DETCN_ON"].mav_type == 6 and s18["FW_LAUN_AC_T"].default == 0.05
     assert "COM_DISARM_PRFLT" in s8 and "FW_LAUN_AC_T" not in s8

@@ -78,7 +78,9 @@ def test_output_dir_checks_leave_no_files(tmp_path: Path) -> None:
 def test_input_files(tmp_path: Path) -> None:
     with pytest.raises(InputFileError, match=r"^--params .*nope.params: no such file$"):
         check_input_file(tmp_path / "nope.params", option="--params")
-    with pytest.raises(InputFileError, match=r"not a file$"):
+    with pytest.raises(
+        InputFileError, match=r"it is a directory, not a regular file; give a file$"
+    ):
         check_input_file(tmp_path, option="--params")
 
 
