@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import shlex
+import signal
 import sys
 from typing import Any
 
@@ -25,6 +26,14 @@ Examples:
   fwland sweep --executor dask --scheduler tcp://10.0.0.5:8786 --runs 500
   fwland sweep --resume          # continue an interrupted sweep (same options)
 """
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled like Ctrl-C (the workers are stopped; exit code 143)."""
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    raise Terminated
 
 
 def _progress_bar(enabled: bool) -> tuple[Any, Any]:
@@ -143,18 +152,27 @@ def sweep_command(quiet: bool, **kw: Any) -> None:
     show = not quiet and sys.stderr.isatty()
     update, close = _progress_bar(show)
     try:
+        previous = signal.signal(signal.SIGTERM, _terminate)  # like Ctrl-C: workers stopped
+    except ValueError:  # not the main thread: leave SIGTERM alone
+        previous = None
+    try:
         result = run_sweep(config, progress=update)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         close()
         click.echo(
             f"\ninterrupted; finished runs are kept in {config.output_dir}. Continue with the "
             "same command plus --resume.",
             err=True,
         )
-        sys.exit(130)
+        sys.exit(143 if isinstance(exc, Terminated) else 130)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     close()
+    for why in result.unrecommended:  # even with --quiet: the sweep did not do its job
+        click.echo(f"fwland: error: {why}", err=True)
     if quiet:
-        return
+        sys.exit(1 if result.unrecommended else 0)
     click.echo(
         f"{result.n_runs} flights, {result.n_failed} failed; reports in {result.output_dir}/"
     )
@@ -167,6 +185,9 @@ def sweep_command(quiet: bool, **kw: Any) -> None:
             click.echo(f"note ({s['airframe']}/{s['airspeed_path']}): {note}")
     rules: dict[str, list[str]] = {}
     for s in result.summaries:
-        rules.setdefault(s["rule"], []).append(f"{s['airframe']}/{s['airspeed_path']}")
+        if s["recommended"] is not None:
+            rules.setdefault(s["rule"], []).append(f"{s['airframe']}/{s['airspeed_path']}")
     for rule, who in rules.items():
         click.echo(f"rule ({', '.join(who)}): {rule}")
+    if result.unrecommended:
+        sys.exit(1)

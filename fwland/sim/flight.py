@@ -36,6 +36,7 @@ from fwland.io.jsonsafe import json_safe
 from fwland.sensing.config import SensorConfig
 from fwland.sensing.cycles import airspeed_signals, build_detector_inputs, check_airspeed_path
 from fwland.sim.draws import ScenarioDraw
+from fwland.sim.models import check_model
 from fwland.sim.plot import plot_flight
 from fwland.sim.scenarios import draw_scenario
 
@@ -109,7 +110,8 @@ def fly_to_dir(
     ``sensor``, default :class:`SensorConfig`, through ``airspeed_path`` at ``profile``'s rate)
     and ``flight.png`` into ``out_dir``.
 
-    Bad airframe/scenario/seed/path/profile raise :class:`FwlandError` before anything is written.
+    Bad airframe/scenario/seed/path/profile or model files raise :class:`FwlandError` before
+    anything is written.
     """
     if seed < 0:
         raise FwlandError(f"--seed must be >= 0, got {seed}")
@@ -117,6 +119,7 @@ def fly_to_dir(
     check_airspeed_path(airspeed_path)
     get_profile(profile)
     draw = draw_scenario(airframe, scenario, seed, draw_index)
+    check_model(airframe)  # a missing or broken model file: one line now, not a traceback later
     from fwland.sim.simulator import simulate  # JSBSim only once the inputs are valid
 
     trace = simulate(draw, rate_hz=rate_hz, timeout_s=timeout_s)

@@ -9,9 +9,14 @@ below. :func:`initialise` writes the initial conditions, :func:`set_environment`
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Callable
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import jsbsim
@@ -233,3 +238,52 @@ def _vec(setters: list[Callable[[float], Any]], v: tuple[float, float, float], k
         setters[1](v[0] / mag)
         setters[2](v[1] / mag)
         setters[3](v[2] / mag)
+
+
+def jsbsim_engine_dir() -> Path | None:
+    """JSBSim's own engine directory (stock engines a model may name), if it has one."""
+    root = Path(jsbsim.get_default_root_dir()) / "engine"
+    return root if root.is_dir() else None
+
+
+@contextlib.contextmanager
+def _console_to(path: Path) -> Iterator[None]:
+    """JSBSim's C++ console output (file descriptors 1 and 2) into ``path`` meanwhile."""
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    saved = [os.dup(1), os.dup(2)]
+    try:
+        with open(path, "wb") as sink:
+            os.dup2(sink.fileno(), 1)
+            os.dup2(sink.fileno(), 2)
+            yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in saved:
+            os.close(fd)
+
+
+def load_problem(af: Airframe) -> str | None:
+    """None if JSBSim loads ``af``'s model from :func:`aircraft_dir`, else why not (one line:
+    JSBSim's own first message, its console output kept off the terminal)."""
+    with tempfile.TemporaryDirectory(prefix="fwland-jsbsim-") as tmp:
+        log = Path(tmp) / "console.txt"
+        with _console_to(log):
+            jsbsim.FGJSBBase().debug_lvl = 0
+            fdm = jsbsim.FGFDMExec(None)
+            fdm.set_debug_level(0)
+            fdm.disable_output()
+            fdm.set_aircraft_path(str(aircraft_dir()))
+            try:
+                ok = bool(fdm.load_model(af.model_name))
+            except Exception as exc:  # JSBSim raises for some malformed content
+                ok, text = False, f"{type(exc).__name__}: {exc}"
+            else:
+                text = ""
+        said = " ".join(log.read_text(errors="replace").split())
+    if ok:
+        return None
+    detail = text or said or "no message"
+    return f"JSBSim cannot load it: {detail[:300]}"

@@ -25,6 +25,11 @@ from fwland.io.files import file_kind
 
 #: grids larger than this are refused (a typo like STEP=0.0001 would take days)
 MAX_GRID_POINTS = 100_000
+#: sweeps of more flights than this are refused (--runs 10**12 would run until killed; 100 000
+#: flights are about a day on a 100-core cluster and a run store of several GB)
+MAX_FLIGHTS = 100_000
+#: more local worker processes than this are refused (each is a Python process with JSBSim)
+MAX_JOBS = 1024
 _SCHEDULER_RE = re.compile(
     r"^(?:(tcp|tls|ucx|ws|wss|inproc)://)?(\[[0-9a-fA-F:]+\]|[^\s:/\[\]]+)(:\d{1,5})?/?$"
 )
@@ -86,6 +91,29 @@ def check_count(value: int, *, option: str, minimum: int = 1, maximum: int | Non
         upper = f" and at most {maximum}" if maximum is not None else ""
         raise FwlandError(f"{option} {value}: must be at least {minimum}{upper}")
     return value
+
+
+def check_flights(runs: int, families: int, *, max_flights: int = MAX_FLIGHTS) -> int:
+    """``runs`` draws of ``families`` (airframe, scenario) pairs are not an absurd number of
+    flights; returns the number of flights."""
+    flights = runs * families
+    if flights > max_flights:
+        raise FwlandError(
+            f"--runs {runs}: {runs} draws x {families} airframe/scenario pairs = {flights} "
+            f"flights, more than {max_flights}; use fewer --runs (or fewer --airframe/--scenario)"
+        )
+    return flights
+
+
+def jobs_note(jobs: int | None, tasks: int, cores: int | None) -> str | None:
+    """A note when ``--jobs`` asks for more worker processes than there are cores or flights."""
+    if jobs is None or cores is None:
+        return None
+    if jobs > tasks:
+        return f"--jobs {jobs}: only {tasks} flight(s) to run, so {tasks} worker process(es)"
+    if jobs > cores:
+        return f"--jobs {jobs} on {cores} cores: the worker processes share the cores"
+    return None
 
 
 def check_grid(

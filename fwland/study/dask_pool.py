@@ -11,16 +11,25 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import re
 import signal
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
 from fwland.core.errors import FwlandError
-from fwland.study.tasks import MAX_ATTEMPTS, TaskFailure, call_captured, exception_reason
+from fwland.study.tasks import (
+    MAX_ATTEMPTS,
+    TaskFailure,
+    call_captured,
+    exception_reason,
+    worker_died_failure,
+)
 
 #: tasks handed to dask ahead of the free workers, per worker (keeps workers busy, memory bounded)
 DASK_TASKS_PER_WORKER = 2
 DASK_INSTALL_HINT = 'pip install "fwland[dask]"'
+#: how long to try to reach a remote scheduler before giving up (s)
+CONNECT_TIMEOUT_S = 30.0
 
 
 def dask_setup(worker: Any) -> None:
@@ -67,6 +76,15 @@ def _check_remote_workers(client: Any, scheduler: str) -> None:
         )
 
 
+_TASK_KEY = re.compile(r"'?\b[\w.]+-[0-9a-f]{32}\b'?")
+
+
+def _no_keys(exc: BaseException) -> str:
+    """The exception's one-line reason without dask's random task keys (reports must not
+    depend on the executor or the session)."""
+    return _TASK_KEY.sub("a task", exception_reason(exc))
+
+
 class DaskExecutor:
     """Runs tasks on a dask.distributed cluster: ``scheduler`` address, or a local cluster."""
 
@@ -76,13 +94,15 @@ class DaskExecutor:
         scheduler: str | None = None,
         *,
         timeout_s: float | None = None,
-        connect_timeout_s: float = 30.0,
+        connect_timeout_s: float | None = None,
     ) -> None:
         self._distributed = _import_distributed()
         self.jobs = jobs if jobs is not None else (os.cpu_count() or 1)
         self.scheduler = scheduler
         self.timeout_s = timeout_s
-        self.connect_timeout_s = connect_timeout_s
+        self.connect_timeout_s = (
+            connect_timeout_s if connect_timeout_s is not None else CONNECT_TIMEOUT_S
+        )
         self._client: Any = None
         self._cluster: Any = None
 
@@ -129,6 +149,11 @@ class DaskExecutor:
                 self.close()
                 raise
         return self._client
+
+    def connect(self) -> None:
+        """Connect to the remote scheduler now (a local cluster starts with the first task)."""
+        if self.scheduler is not None:
+            self._ensure_client()
 
     def imap_unordered(
         self, fn: Callable[[Any], Any], tasks: Iterable[Any]
@@ -177,12 +202,10 @@ class DaskExecutor:
                 return fut.result()
             exc = fut.exception()
         except Exception as lost:  # cancelled (e.g. the scheduler restarted) or unreachable
-            return TaskFailure("exception", f"dask lost the task: {exception_reason(lost)}")
+            return TaskFailure("exception", f"dask lost the task: {_no_keys(lost)}")
         if isinstance(exc, self._distributed.KilledWorker):
-            return TaskFailure(
-                "worker_died", f"dask worker process died running it ({exception_reason(exc)})"
-            )
-        return TaskFailure("exception", exception_reason(exc))
+            return worker_died_failure()  # dask's text names its random task key
+        return TaskFailure("exception", _no_keys(exc))
 
     def close(self) -> None:
         """Close the client and, if we started it, the local cluster."""

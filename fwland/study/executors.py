@@ -7,14 +7,17 @@ order; the caller orders its outputs deterministically (by task key). ``outcome`
 * ``kind="exception"``: ``fn`` raised; ``reason`` is ``"Type: message"``. The other tasks go on.
 * ``kind="timeout"``: the task ran longer than ``timeout_s`` (wall clock).
 * ``kind="worker_died"``: the worker process running it died (``os._exit``, SIGKILL, a segfault
-  in JSBSim) twice: a dead worker is replaced and its task retried once.
+  in JSBSim) twice: a dead worker is replaced and its task retried once. The reason is the same
+  text whichever executor saw it, so reports do not depend on the executor.
 
 Implementations:
 
-* :class:`SerialExecutor` (here): in-process, for ``jobs=1``; the same semantics except that a
-  crash of the process itself cannot be survived.
 * :class:`~fwland.study.process_pool.ProcessExecutor`: ``jobs`` local worker processes
   (``spawn``), one task each at a time; a dead worker is replaced and its task retried once.
+  ``make_executor`` uses it for every ``--jobs``, 1 included (one worker process: about 0.5 s
+  to start, so that a crashing flight is survived there too).
+* :class:`SerialExecutor` (here): in-process, for library use and tests; the same semantics
+  except that a crash of the process itself cannot be survived.
 * :class:`~fwland.study.dask_pool.DaskExecutor`: a ``dask.distributed`` cluster (the
   ``fwland[dask]`` extra), by scheduler address or a local cluster of ``jobs`` workers.
 
@@ -42,9 +45,15 @@ EXECUTOR_KINDS = ("process", "dask")
 
 
 class Executor(Protocol):
-    """Runs ``fn`` over ``tasks``; yields ``(task, result | TaskFailure)`` in completion order."""
+    """Runs ``fn`` over ``tasks``; yields ``(task, result | TaskFailure)`` in completion order.
+
+    ``connect()`` checks what can be checked before any work (a remote dask scheduler is
+    reachable and runs this fwland); FwlandError if not.
+    """
 
     jobs: int
+
+    def connect(self) -> None: ...
 
     def imap_unordered(
         self, fn: Callable[[Any], Any], tasks: Iterable[Any]
@@ -65,12 +74,13 @@ def make_executor(
     scheduler: str | None = None,
     *,
     timeout_s: float | None = None,
-) -> SerialExecutor | ProcessExecutor | DaskExecutor:
+    max_workers: int | None = None,
+) -> ProcessExecutor | DaskExecutor:
     """The executor for ``--executor KIND --jobs N --scheduler ADDRESS``.
 
-    ``kind="process"`` with ``jobs=1`` gives a :class:`SerialExecutor`; ``jobs=None`` means all
-    cores. Raises :class:`FwlandError` for an unknown kind, ``jobs < 1`` or a scheduler address
-    given without ``kind="dask"``.
+    ``jobs=None`` means all cores; never more than ``max_workers`` (the number of tasks)
+    workers are started. Raises :class:`FwlandError` for an unknown kind, ``jobs < 1`` or a
+    scheduler address given without ``kind="dask"``.
     """
     if kind not in EXECUTOR_KINDS:
         raise FwlandError(f"--executor '{kind}' is unknown: use one of {', '.join(EXECUTOR_KINDS)}")
@@ -81,10 +91,10 @@ def make_executor(
             f"--scheduler {scheduler} needs --executor dask (the process pool is local)"
         )
     n = jobs if jobs is not None else (os.cpu_count() or 1)
+    if max_workers is not None:
+        n = max(1, min(n, max_workers))
     if kind == "dask":
         return DaskExecutor(jobs=n, scheduler=scheduler, timeout_s=timeout_s)
-    if n == 1:
-        return SerialExecutor(timeout_s=timeout_s)
     return ProcessExecutor(n, timeout_s=timeout_s)
 
 
@@ -101,6 +111,9 @@ class SerialExecutor:
     ) -> Iterator[tuple[Any, Any]]:
         for task in tasks:
             yield task, call_captured(fn, task, self.timeout_s)
+
+    def connect(self) -> None:
+        """Nothing to check."""
 
     def close(self) -> None:
         """Nothing to stop."""

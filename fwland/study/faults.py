@@ -13,8 +13,9 @@ would.
 * ``exit``: the worker process dies (``os._exit(70)``) on every attempt.
 * ``exit_once``: the worker dies on the first attempt only (needs ``FWLAND_TEST_FAULT_DIR``, a
   directory where a marker per key remembers the attempt).
-* ``kill``: SIGKILL the process running the task; with ``--jobs 1`` that is the sweep itself,
-  killed part-way at a known run.
+* ``kill``: SIGKILL the process running the task (a worker process, for every ``--jobs``).
+* ``sleep``: sleep ``FWLAND_TEST_FAULT_SLEEP_S`` seconds (default 30) before the flight, so a
+  test can act while the workers are busy.
 
 Example: ``FWLAND_TEST_FAULT="diverge@zagi/approach/1;exit_once@x8/*/0"``.
 """
@@ -25,13 +26,15 @@ import fnmatch
 import hashlib
 import os
 import signal
+import time
 from pathlib import Path
 
 from fwland.sim.errors import SimulationDiverged
 
 FAULT_ENV = "FWLAND_TEST_FAULT"
 FAULT_DIR_ENV = "FWLAND_TEST_FAULT_DIR"
-FAULT_KINDS = ("diverge", "raise", "exit", "exit_once", "kill")
+FAULT_SLEEP_ENV = "FWLAND_TEST_FAULT_SLEEP_S"
+FAULT_KINDS = ("diverge", "raise", "exit", "exit_once", "kill", "sleep")
 
 
 def injected_fault(key: str) -> str | None:
@@ -63,3 +66,5 @@ def maybe_inject(key: str) -> None:
             os._exit(70)
     if kind == "kill":
         os.kill(os.getpid(), signal.SIGKILL)
+    if kind == "sleep":
+        time.sleep(float(os.environ.get(FAULT_SLEEP_ENV, "30")))

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +26,7 @@ from fwland.core.profiles import DEFAULT_PROFILE, PROFILES
 from fwland.core.trace import RunKey
 from fwland.io.paramsfile import read_params_file
 from fwland.sensing.config import AIRSPEED_SENSORS, SensorConfig
+from fwland.sim import models
 from fwland.sim.airframes import AIRFRAMES, get_airframe
 from fwland.sim.scenarios import SCENARIO_NAMES
 from fwland.study import checks
@@ -116,6 +118,9 @@ class SweepPlan:
     sensor: SensorConfig
     output_dir: Path
     skipped_airframes: tuple[str, ...] = ()  # fly none of the requested scenarios
+    #: the files the results depend on, name -> SHA-256: ``aircraft/<airframe>`` (every file of
+    #: its model, :func:`fwland.sim.models.model_digest`); a calibration file adds its entry here
+    input_files: Mapping[str, str] = field(default_factory=dict)
 
     @property
     def n_grid(self) -> int:
@@ -138,7 +143,13 @@ class SweepPlan:
             "airspeed_paths": list(self.airspeed_paths),
             "sensor": c.sensor,
             "seed": c.seed,
+            "input_files": dict(self.input_files),
+            "jsbsim_version": _jsbsim_version(),
         }
+
+    def task_keys(self) -> frozenset[str]:
+        """The run-store key of every task of the plan."""
+        return frozenset(t.key for t in self.tasks())
 
     def tasks(self, skip: frozenset[str] = frozenset()) -> Iterator[SimTask]:
         """Simulation tasks in run order (airframe, scenario, draw), lazily."""
@@ -163,6 +174,13 @@ class SweepPlan:
         """Order of run-store keys in the reports: airframe, scenario, draw."""
         af, sc, i = key.split("/")
         return (self.airframes.index(af), self.scenarios[af].index(sc), int(i))
+
+
+def _jsbsim_version() -> str:
+    try:
+        return metadata.version("jsbsim")
+    except metadata.PackageNotFoundError:
+        return "not installed"
 
 
 def default_grid(profile: str) -> dict[str, tuple[float, ...]]:
@@ -197,7 +215,7 @@ def _check_basics(c: SweepConfig) -> None:
     checks.check_count(c.runs, option="--runs")
     checks.check_seed(c.seed)
     if c.jobs is not None:
-        checks.check_count(c.jobs, option="--jobs")
+        checks.check_count(c.jobs, option="--jobs", maximum=checks.MAX_JOBS)
     checks.check_choice(
         c.airspeed_path, AIRSPEED_PATH_CHOICES, what="airspeed path", option="--airspeed-path"
     )
@@ -237,6 +255,9 @@ def plan_sweep(config: SweepConfig) -> SweepPlan:
     scenarios = _check_scenarios(config, airframes)
     skipped = tuple(af for af in airframes if af not in scenarios)
     airframes = tuple(af for af in airframes if af in scenarios)
+    checks.check_flights(config.runs, sum(len(s) for s in scenarios.values()))
+    models.check_models(airframes)  # a missing or broken model: now, not as N failed flights
+    input_files = {f"aircraft/{af}": models.model_digest(af) for af in airframes}
     checks.check_choice(config.sensor, AIRSPEED_SENSORS, what="airspeed sensor", option="--sensor")
     sensor = SensorConfig(airspeed_sensor=config.sensor)
     base = _base_params(config)
@@ -281,4 +302,5 @@ def plan_sweep(config: SweepConfig) -> SweepPlan:
         sensor,
         out_dir,
         skipped,
+        input_files,
     )

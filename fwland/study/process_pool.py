@@ -4,15 +4,19 @@
 thread safe, so each worker runs one task at a time. The parent hands one task to each idle
 worker and watches both the result pipe and the process sentinel, so it knows exactly which task
 a dead worker was running: the worker is replaced and its task retried once, then reported as
-``worker_died``. Tasks are pulled from the iterable lazily; Ctrl-C stops the workers and then
-propagates.
+``worker_died``. Tasks are pulled from the iterable lazily, and a worker is started only when
+there is a task for it (never more workers than tasks); Ctrl-C stops the workers and then
+propagates. A worker whose parent died (the sweep was killed) exits at once and quietly: it
+watches its parent process, and a result it can no longer send is dropped without a traceback.
 """
 
 from __future__ import annotations
 
 import contextlib
 import multiprocessing as mp
+import os
 import signal
+import threading
 import time
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
@@ -21,13 +25,40 @@ from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from fwland.core.errors import FwlandError
-from fwland.study.tasks import MAX_ATTEMPTS, TaskFailure, call_captured, timeout_failure
+from fwland.study.tasks import (
+    MAX_ATTEMPTS,
+    TaskFailure,
+    call_captured,
+    timeout_failure,
+    worker_died_failure,
+)
+
+#: how often a worker checks that the sweep that started it is still alive (s)
+PARENT_POLL_S = 0.2
 
 
-def _worker_main(conn: Connection) -> None:
+def _exit_with_parent(parent_pid: int) -> None:
+    """Exit this worker at once, quietly, when its parent process is gone (SIGKILL/SIGTERM)."""
+    while os.getppid() == parent_pid:
+        time.sleep(PARENT_POLL_S)
+    os._exit(0)
+
+
+def _send(conn: Connection, message: Any) -> bool:
+    """Send ``message``; False when the parent is gone (its end of the pipe closed)."""
+    try:
+        conn.send(message)
+    except (BrokenPipeError, ConnectionResetError, EOFError, OSError):
+        return False
+    return True
+
+
+def _worker_main(conn: Connection, parent_pid: int | None = None) -> None:
     """Worker loop: receive ``(task_id, fn, task)``, send back ``(task_id, outcome)``."""
     # The terminal's Ctrl-C reaches the whole process group: the parent handles it and stops us.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if parent_pid is not None:
+        threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
     while True:
         try:
             msg = conn.recv()
@@ -36,12 +67,16 @@ def _worker_main(conn: Connection) -> None:
         if msg is None:
             return
         task_id, fn, task = msg
-        conn.send((_START, task_id))  # the timeout counts from here, not from worker start-up
+        if not _send(conn, (_START, task_id)):  # the timeout counts from here
+            return
         outcome = call_captured(fn, task)
         try:
             conn.send((task_id, outcome))
+        except (BrokenPipeError, ConnectionResetError, EOFError, OSError):
+            return  # the parent is gone: nobody wants the result
         except Exception as exc:  # the result does not pickle
-            conn.send((task_id, TaskFailure("exception", f"result not sendable: {exc}")))
+            if not _send(conn, (task_id, TaskFailure("exception", f"result not sendable: {exc}"))):
+                return
 
 
 def _default_start_method() -> str:
@@ -50,17 +85,8 @@ def _default_start_method() -> str:
     return "spawn"
 
 
-def _death_reason(exitcode: int | None) -> str:
-    if exitcode is not None and exitcode < 0:
-        try:
-            name = signal.Signals(-exitcode).name
-        except ValueError:
-            name = f"signal {-exitcode}"
-        return f"killed by {name}"
-    return f"exit code {exitcode}"
-
-
 _EOF = ("eof", None)
+_NO_TASK = object()
 _START = "start"
 
 
@@ -87,18 +113,28 @@ class _Feed:
         self.retry: deque[int] = deque()
         self._count = 0
         self._exhausted = False
+        self._peeked: Any = _NO_TASK  # pulled by has_next, not yet given an id
+
+    def has_next(self) -> bool:
+        """Whether :meth:`next_id` would give a task (pulls one from the source if needed)."""
+        if self.retry or self._peeked is not _NO_TASK:
+            return True
+        if self._exhausted:
+            return False
+        try:
+            self._peeked = next(self.source)
+        except StopIteration:
+            self._exhausted = True
+            return False
+        return True
 
     def next_id(self) -> int | None:
         """Id of the next task to run (a retry first), or None when there is none."""
         if self.retry:
             return self.retry.popleft()
-        if self._exhausted:
+        if not self.has_next():
             return None
-        try:
-            task = next(self.source)
-        except StopIteration:
-            self._exhausted = True
-            return None
+        task, self._peeked = self._peeked, _NO_TASK
         tid, self._count = self._count, self._count + 1
         self.pending[tid] = _Pending(task)
         return tid
@@ -122,7 +158,7 @@ class ProcessExecutor:
     def _start_worker(self) -> _Worker:
         parent_conn, child_conn = self._ctx.Pipe(duplex=True)
         process = self._ctx.Process(
-            target=_worker_main, args=(child_conn,), daemon=True, name="fwland-worker"
+            target=_worker_main, args=(child_conn, os.getpid()), daemon=True, name="fwland-worker"
         )
         process.start()
         child_conn.close()
@@ -134,6 +170,9 @@ class ProcessExecutor:
         if worker.process.is_alive():
             worker.process.kill()
         worker.process.join(timeout=5)
+
+    def connect(self) -> None:
+        """Nothing to check: workers start when there are tasks for them."""
 
     def close(self) -> None:
         """Stop all workers (politely, then by force)."""
@@ -173,19 +212,28 @@ class ProcessExecutor:
                     self._kill(w)
                 self._workers = []
 
-    def _dispatch(self, fn: Callable[[Any], Any], feed: _Feed) -> None:
-        """Start missing workers; give each idle one a retry or the next task."""
-        while len(self._workers) < self.jobs:
-            self._workers.append(self._start_worker())
+    def _idle_worker(self) -> int | None:
+        """Index of an idle worker (started now if there is room for one), or None."""
         for i, w in enumerate(self._workers):
-            if w.task_id is not None:
-                continue
-            if not w.process.is_alive():  # died while idle: not its next task's fault
-                self._kill(w)
-                w = self._workers[i] = self._start_worker()
-            tid = feed.next_id()
-            if tid is None:
+            if w.task_id is None:
+                if not w.process.is_alive():  # died while idle: not its next task's fault
+                    self._kill(w)
+                    self._workers[i] = self._start_worker()
+                return i
+        if len(self._workers) < self.jobs:
+            self._workers.append(self._start_worker())
+            return len(self._workers) - 1
+        return None
+
+    def _dispatch(self, fn: Callable[[Any], Any], feed: _Feed) -> None:
+        """Give each idle worker a retry or the next task, starting workers only for tasks."""
+        while feed.has_next():
+            i = self._idle_worker()
+            if i is None:
                 return
+            w = self._workers[i]
+            tid = feed.next_id()
+            assert tid is not None
             feed.pending[tid].attempts += 1
             w.task_id, w.started_s = tid, None
             with contextlib.suppress(BrokenPipeError, ConnectionResetError):
@@ -238,8 +286,9 @@ class ProcessExecutor:
         return None
 
     def _replace(self, w: _Worker) -> None:
+        """Stop ``w``; a new worker starts when a task needs one."""
         self._kill(w)
-        self._workers[self._workers.index(w)] = self._start_worker()
+        self._workers.remove(w)
 
     def _replace_dead(
         self, w: _Worker, pending: dict[int, _Pending], retry: deque[int]
@@ -248,11 +297,8 @@ class ProcessExecutor:
         tid = w.task_id
         assert tid is not None
         w.process.join(timeout=5)
-        reason = _death_reason(w.process.exitcode)
         self._replace(w)
         if pending[tid].attempts < MAX_ATTEMPTS:
             retry.append(tid)
             return None
-        return TaskFailure(
-            "worker_died", f"worker process died ({reason}) on each of {MAX_ATTEMPTS} attempts"
-        )
+        return worker_died_failure()

@@ -42,7 +42,7 @@ from fwland.sim.draws import draw_columns
 from fwland.study.aggregate import Aggregator
 from fwland.study.plan import SweepPlan
 from fwland.study.recommend import Recommendation, recommend
-from fwland.study.report_figures import heatmap_note, write_heatmaps
+from fwland.study.report_figures import HEATMAPS, heatmap_note, write_heatmaps
 from fwland.study.report_tables import (
     INTEGER_METRICS,
     CsvTable,
@@ -69,6 +69,26 @@ def write_recommended_params(
     base = read_params_file(base_file, profile) if base_file else None
     with atomic_path(path) as tmp:
         write_params_file(tmp, dict(values), base=base, profile=profile)
+
+
+def report_files(plan: SweepPlan) -> list[Path]:
+    """Every file the reports of ``plan`` may write (a ``--params`` file must not be one)."""
+    out = plan.output_dir
+    files = []
+    for af in plan.airframes:
+        files += [out / f"{af}{end}" for end in (".csv", "_runs.csv", ".json")]
+        files.append(out / f"{af}_recommended.params")
+        files += [out / f"{af}_{p}_{col}.png" for p in plan.airspeed_paths for col, *_ in HEATMAPS]
+    return files
+
+
+def no_runs_reason(airframe: str, n_runs: int, failures: Mapping[str, int]) -> str:
+    """Why an airframe has no recommendation: none of its flights succeeded."""
+    kinds = ", ".join(f"{n} {kind}" for kind, n in sorted(failures.items()))
+    return (
+        f"no recommendation for {airframe}: none of its {n_runs} flights succeeded ({kinds}); "
+        f"see failure_reason in {airframe}_runs.csv"
+    )
 
 
 def draw_keys_for(plan: SweepPlan, airframe: str) -> tuple[str, ...]:
@@ -242,6 +262,8 @@ def _write_airframe(
     scenarios = (*plan.scenarios[airframe], "all")
     summaries: list[dict[str, Any]] = []
     recs: dict[str, Recommendation] = {}
+    n_runs = plan.config.runs * len(plan.scenarios[airframe])
+    none_ok = sum(failures.values()) >= n_runs  # nothing to recommend from (finding 4)
     agg_path = out_dir / f"{airframe}.csv"
     with atomic_open(agg_path) as f:
         table = CsvTable(f, aggregate_header(plan.grid_names))
@@ -260,6 +282,9 @@ def _write_airframe(
                     plan.point_kinds,
                 ):
                     table.row(row)
+            if none_ok:
+                summaries.append(_no_recommendation(plan, airframe, p, tables, failures))
+                continue
             rec = recs[p] = _recommend_path(plan, tables)
             files += write_heatmaps(plan, airframe, p, tables, rec.index)
             summaries.append(
@@ -277,17 +302,42 @@ def _write_airframe(
             )
     files.insert(0, agg_path)
     params_path = out_dir / f"{airframe}_recommended.params"
-    write_recommended_params(
-        params_path,
-        _recommended_values(plan, recs[plan.airspeed_paths[0]].index),
-        plan.config.params_file,
-        plan.config.profile,
-    )
-    files.append(params_path)
+    if none_ok:
+        params_path.unlink(missing_ok=True)  # an old recommendation must not pass for this one
+    else:
+        write_recommended_params(
+            params_path,
+            _recommended_values(plan, recs[plan.airspeed_paths[0]].index),
+            plan.config.params_file,
+            plan.config.profile,
+        )
+        files.append(params_path)
     json_path = out_dir / f"{airframe}.json"
     write_json(json_path, _sidecar(plan, airframe, summaries, failures, files))
     files.append(json_path)
     return files, summaries, failures
+
+
+def _no_recommendation(
+    plan: SweepPlan,
+    airframe: str,
+    path: str,
+    tables: Mapping[str, Mapping[str, Any]],
+    failures: Mapping[str, int],
+) -> dict[str, Any]:
+    """The summary of an airframe none of whose flights succeeded: no recommended point."""
+    n_runs = plan.config.runs * len(plan.scenarios[airframe])
+    return {
+        "airframe": airframe,
+        "airspeed_path": path,
+        "rule": no_runs_reason(airframe, n_runs, failures),
+        "qualified": False,
+        "n_qualified": 0,
+        "recommended": None,
+        "px4_default": _point_summary(plan, tables, plan.default_index),
+        "failed_runs": sum(failures.values()),
+        "notes": [],
+    }
 
 
 def _recommended_values(plan: SweepPlan, index: int) -> dict[str, float]:
@@ -323,8 +373,10 @@ def _sidecar(
         "command_line": c.command_line,
         "time_utc": dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "failed_runs": dict(failures),
-        "heatmaps": heatmap_note(plan),
+        "heatmaps": heatmap_note(plan, [p for p in files if p.suffix == ".png"]),
         "recommendation": list(summaries),
-        "recommended_params_from": plan.airspeed_paths[0],
+        "recommended_params_from": (
+            plan.airspeed_paths[0] if summaries and summaries[0]["recommended"] else None
+        ),
         "files": [p.name for p in files],
     }

@@ -107,10 +107,13 @@ def write_heatmaps(
     return out
 
 
-def heatmap_note(plan: SweepPlan) -> str:
-    """Why heat maps were or were not written (for the JSON sidecar)."""
+def heatmap_note(plan: SweepPlan, written: Sequence[Path] | None = None) -> str:
+    """Why heat maps were or were not written (for the JSON sidecar); ``written``: the heat
+    maps the airframe's reports did write (none: no successful run had a finite value)."""
     if len(plan.grid_names) != 2:
         return f"skipped: heat maps need exactly two swept parameters, got {len(plan.grid_names)}"
     if not have_matplotlib():
         return 'skipped: matplotlib is not installed (pip install "fwland[plot]")'
+    if written is not None and not written:
+        return "skipped: no successful run, nothing to map"
     return "written"

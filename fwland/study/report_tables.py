@@ -103,6 +103,8 @@ def summary_lines(summaries: Sequence[Mapping[str, Any]]) -> list[str]:
     )
     lines = [head, "-" * len(head)]
     for s in summaries:
+        if s["recommended"] is None:  # no successful run: the CLI says why
+            continue
         for key, label in (("recommended", "recommended"), ("px4_default", "PX4 default")):
             r = s[key]
             vals = " ".join(f"{k}={fmt_value(v)}" for k, v in r["values"].items())

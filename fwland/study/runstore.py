@@ -9,9 +9,16 @@ Layout, inside the sweep's output directory::
         lock            flock-ed while a sweep writes here
 
 Each record is one ``write`` of a whole line, then fsync: a process killed at any moment leaves
-at most a torn last line, which readers ignore and :meth:`RunStore.open` with ``resume=True``
-cuts off. Records are JSON (floats keep their exact value, NaN and inf included), so reports
-written from the store are byte-identical whether the runs came from one session or several.
+at most a torn last line (no line end), which readers ignore and :meth:`RunStore.open` with
+``resume=True`` cuts off. Records are JSON (floats keep their exact value, NaN and inf
+included), so reports written from the store are byte-identical whether the runs came from one
+session or several.
+
+Anything else is damage, reported as one line ``run store damaged: ...`` (exit 2) before any
+flight is flown: a complete line that is not a record, a key given twice, a record the caller's
+``check`` refuses (a key that is not a run of the sweep, a record without the fields or arrays
+of the sweep's points), a manifest that is not a UTF-8 JSON object with settings, or a store
+file that is not a regular file.
 
 Usage (the sweep)::
 
@@ -31,6 +38,7 @@ import hashlib
 import json
 import math
 import os
+import stat
 from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from types import TracebackType
@@ -39,6 +47,7 @@ from typing import Any
 from fwland import __version__
 from fwland.core.errors import FwlandError, InputFileError
 from fwland.io.atomic import atomic_write_text, fsync_dir
+from fwland.io.files import file_kind
 from fwland.io.jsonsafe import json_safe
 
 STORE_DIR = ".fwland-runs"
@@ -113,37 +122,61 @@ class _Scan:
         self.torn = False
 
 
-def _scan(path: Path) -> _Scan:
+#: ``check(key, record)``: None for a record the caller accepts, else what is wrong with it.
+RecordCheck = Callable[[str, Any], "str | None"]
+
+
+class StoreDamagedError(InputFileError):
+    """The run store holds something a sweep did not write (one line, exit 2)."""
+
+
+def damaged(where: Path | str, problem: str, store: Path | None = None) -> StoreDamagedError:
+    """``run store damaged: WHERE: PROBLEM; delete STORE ...``."""
+    fix = f"; delete {store} to start over, or sweep into a new -o DIR" if store else ""
+    return StoreDamagedError(f"run store damaged: {where}: {problem}{fix}")
+
+
+def _scan(path: Path, check: RecordCheck | None = None) -> _Scan:
     scan = _Scan()
     if not path.exists():
         return scan
+    _check_regular(path)
     with open(path, "rb") as f:
         offset = 0
         for lineno, line in enumerate(f, start=1):
-            key = _parse_key(line) if line.endswith(b"\n") else None
-            if key is None:
-                if f.read(1):  # not the last line: real corruption, not a torn write
-                    raise InputFileError(
-                        f"{path} line {lineno} is not a run record; the run store is damaged: "
-                        "start the sweep again into a new -o DIR"
-                    )
+            if not line.endswith(b"\n"):  # a torn write: only ever the last line
                 scan.torn = True
                 break
-            scan.index.setdefault(key, (offset, len(line)))
+            key, problem = _parse_line(line, check)
+            if problem is None and key in scan.index:
+                problem = f"run {key!r} appears twice (first at byte {scan.index[key][0]})"
+            if problem is not None:
+                raise damaged(f"{path} line {lineno}", problem, path.parent)
+            scan.index[key] = (offset, len(line))
             offset += len(line)
             scan.good_bytes = offset
     return scan
 
 
-def _parse_key(line: bytes) -> str | None:
+def _parse_line(line: bytes, check: RecordCheck | None) -> tuple[str, str | None]:
+    """(key, None) for a good record line, else (``""``, what is wrong with it)."""
     try:
         obj = json.loads(line)
-    except ValueError:
-        return None
-    if not isinstance(obj, dict) or not isinstance(obj.get("key"), str) or "record" not in obj:
-        return None
-    key: str = obj["key"]
-    return key
+    except (ValueError, RecursionError):
+        return "", "not JSON"
+    if not isinstance(obj, dict) or set(obj) != {"key", "record"}:
+        return "", 'not a run record (expected {"key": ..., "record": {...}})'
+    key, record = obj["key"], obj["record"]
+    if not isinstance(key, str) or not isinstance(record, dict):
+        return "", "not a run record (the key must be text, the record an object)"
+    problem = check(key, record) if check is not None else None
+    return key, problem
+
+
+def _check_regular(path: Path) -> None:
+    mode = os.lstat(path).st_mode
+    if not stat.S_ISREG(mode):
+        raise damaged(path, f"it is {file_kind(mode)}, not a regular file", path.parent)
 
 
 class RunStore:
@@ -163,25 +196,37 @@ class RunStore:
 
     @classmethod
     def open(
-        cls, out_dir: str | os.PathLike[str], settings: Mapping[str, Any], *, resume: bool
+        cls,
+        out_dir: str | os.PathLike[str],
+        settings: Mapping[str, Any],
+        *,
+        resume: bool,
+        check: RecordCheck | None = None,
     ) -> RunStore:
         """Start a new store in ``out_dir`` or (``resume=True``) continue the interrupted one.
 
         ``settings`` are everything that changes the results (airframes, scenarios, runs, grid,
-        base parameters, profile, sensor, airspeed path, seed; not jobs or executor); the fwland
-        version is added. Raises :class:`FwlandError` when a new sweep would overwrite an
-        interrupted one, when there is nothing to resume, or when the settings differ.
+        base parameters, profile, sensor, airspeed path, seed, input file hashes; not jobs or
+        executor); the fwland version is added. ``check(key, record)`` vets every stored record
+        on resume. Raises :class:`FwlandError` when a new sweep would overwrite an interrupted
+        one, when there is nothing to resume, when the settings differ, or when the store is
+        damaged (:class:`StoreDamagedError`).
         """
         out = Path(out_dir)
         settings = normalize_settings({**settings, "fwland_version": __version__})
         path = store_path(out)
+        if path.exists() and not path.is_dir():
+            raise damaged(path, "not a directory", path)
         if resume and not (path / MANIFEST_NAME).exists():
             raise _nothing_to_resume(out)
         path.mkdir(parents=True, exist_ok=True)
+        for name in (MANIFEST_NAME, RECORDS_NAME, COMPLETE_NAME, LOCK_NAME):
+            if (path / name).exists() or (path / name).is_symlink():
+                _check_regular(path / name)
         lock_fd = _lock(path, out)
         try:
             if resume:
-                scan = cls._check_resumable(out, settings)
+                scan = cls._check_resumable(out, settings, check)
             else:
                 cls._start_new(out, settings)
                 scan = _Scan()
@@ -191,12 +236,14 @@ class RunStore:
             raise
 
     @staticmethod
-    def _check_resumable(out: Path, settings: dict[str, Any]) -> _Scan:
+    def _check_resumable(
+        out: Path, settings: dict[str, Any], check: RecordCheck | None = None
+    ) -> _Scan:
         path = store_path(out)
         manifest = _read_manifest(path)
         if manifest is None:
             raise _nothing_to_resume(out)
-        diffs = settings_differences(manifest.get("settings", {}), settings)
+        diffs = settings_differences(manifest["settings"], settings)
         if diffs:
             listed = "; ".join(diffs[:MAX_LISTED_DIFFERENCES])
             more = len(diffs) - MAX_LISTED_DIFFERENCES
@@ -206,7 +253,7 @@ class RunStore:
                 f"{listed}. Rerun the original command with --resume, or start a new sweep "
                 "with another -o DIR"
             )
-        scan = _scan(path / RECORDS_NAME)
+        scan = _scan(path / RECORDS_NAME, check)
         if scan.torn:  # cut the torn line so the next append starts on a fresh line
             os.truncate(path / RECORDS_NAME, scan.good_bytes)
         (path / COMPLETE_NAME).unlink(missing_ok=True)
@@ -220,7 +267,7 @@ class RunStore:
         unfinished = manifest is not None and not (path / COMPLETE_NAME).exists()
         n = len(_scan(records).index) if unfinished else 0
         if n > 0:  # an interrupted sweep with nothing stored yet has nothing to lose
-            started = f", started {manifest['created_utc']}" if manifest else ""
+            started = f", started {manifest.get('created_utc')}" if manifest else ""
             raise FwlandError(
                 f"{out} holds an interrupted sweep ({n} runs done{started}): continue it with "
                 f"--resume (same command), or write to a new directory with -o NEWDIR "
@@ -319,16 +366,24 @@ def _nothing_to_resume(out: Path) -> FwlandError:
 
 
 def _read_manifest(path: Path) -> dict[str, Any] | None:
+    """The manifest (a JSON object with a ``settings`` object), None if there is none."""
+    where = path / MANIFEST_NAME
     try:
-        text = (path / MANIFEST_NAME).read_text(encoding="utf-8")
+        data = where.read_bytes()
     except FileNotFoundError:
         return None
+    except OSError as exc:
+        raise damaged(where, f"cannot be read ({exc.strerror})", path) from None
     try:
-        manifest: dict[str, Any] = json.loads(text)
-    except ValueError:
-        raise InputFileError(
-            f"{path / MANIFEST_NAME} is damaged (not JSON); delete {path} to start over"
-        ) from None
+        manifest = json.loads(data.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise damaged(where, "not UTF-8 text", path) from None
+    except (ValueError, RecursionError):
+        raise damaged(where, "not JSON", path) from None
+    if not isinstance(manifest, dict):
+        raise damaged(where, f"a JSON {type(manifest).__name__}, not an object", path)
+    if not isinstance(manifest.get("settings"), dict):
+        raise damaged(where, "no settings object", path)
     return manifest
 
 

@@ -18,7 +18,9 @@ against a killed process; ``resume=True`` continues). The reports are then strea
 store in a fixed order (airframe, scenario, draw) by :func:`fwland.study.report.write_reports`: rows
 go straight to disk, only the per-point delay arrays needed for quantiles are held; files are
 written atomically, the ``<airframe>.json`` completion marker last. A failed run (exception,
-timeout, dead worker) is a row with its reason, counted in the summary; the sweep goes on.
+timeout, dead worker) is a row with its reason, counted in the summary; the sweep goes on. An
+airframe none of whose flights succeeded gets no recommendation and no ``.params`` file
+(:attr:`SweepResult.unrecommended` says why; the CLI exits 1).
 
 The plan is :mod:`fwland.study.plan`, the worker :mod:`fwland.study.worker`.
 
@@ -28,17 +30,20 @@ Library use: the local process pool starts workers with ``spawn``, so a script c
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from fwland.io.atomic import remove_stale, remove_temporaries
+from fwland.io.files import check_not_an_input
+from fwland.study import checks
 from fwland.study.executors import make_executor
 from fwland.study.plan import SweepConfig, plan_sweep
-from fwland.study.report import write_reports
+from fwland.study.report import report_files, write_reports
 from fwland.study.runstore import RunStore
-from fwland.study.worker import outcome_record, run_sim_point
+from fwland.study.worker import outcome_record, record_check, run_sim_point
 
 
 @dataclass(frozen=True)
@@ -53,6 +58,12 @@ class SweepResult:
     failures: Mapping[str, int] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
 
+    @property
+    def unrecommended(self) -> tuple[str, ...]:
+        """Why an airframe has no recommendation (none of its flights succeeded), one each."""
+        why = {s["rule"]: None for s in self.summaries if s["recommended"] is None}
+        return tuple(why)
+
 
 ProgressFn = Callable[[int, int], None]
 
@@ -66,28 +77,39 @@ def run_sweep(config: SweepConfig, progress: ProgressFn | None = None) -> SweepR
     """
     plan = plan_sweep(config)
     out = plan.output_dir
-    with RunStore.open(out, plan.settings(), resume=config.resume) as store:
-        remove_stale(out / f"{af}.json" for af in plan.airframes)
-        remove_temporaries(out)
-        total = plan.n_tasks
-        done = len(store)
-        if progress:
-            progress(done, total)
-        todo = plan.tasks(skip=store.completed_keys)
-        if done < total:
-            with make_executor(
-                config.executor, config.jobs, config.scheduler, timeout_s=config.task_timeout_s
-            ) as ex:
+    check_not_an_input((("-o", p) for p in report_files(plan)), {"--params": config.params_file})
+    total = plan.n_tasks
+    with make_executor(
+        config.executor,
+        config.jobs,
+        config.scheduler,
+        timeout_s=config.task_timeout_s,
+        max_workers=total,
+    ) as ex:
+        ex.connect()  # a remote scheduler is checked before anything is created in -o
+        with RunStore.open(
+            out, plan.settings(), resume=config.resume, check=record_check(plan)
+        ) as store:
+            remove_stale(out / f"{af}.json" for af in plan.airframes)
+            remove_temporaries(out)
+            done = len(store)
+            if progress:
+                progress(done, total)
+            todo = plan.tasks(skip=store.completed_keys)
+            if done < total:
                 for task, outcome in ex.imap_unordered(run_sim_point, todo):
                     store.append(task.key, outcome_record(task, outcome))
                     done += 1
                     if progress:
                         progress(done, total)
-
-        files, summaries, failures = write_reports(plan, store.sorted_records(plan.sort_key))
-        store.mark_complete()
+            files, summaries, failures = write_reports(plan, store.sorted_records(plan.sort_key))
+            store.mark_complete()
     n_failed = sum(failures.values())
     notes = tuple(
         f"{af} skipped: it flies none of the requested scenarios" for af in plan.skipped_airframes
     )
+    jobs = (
+        checks.jobs_note(config.jobs, total, os.cpu_count()) if config.scheduler is None else None
+    )
+    notes += (jobs,) if jobs else ()
     return SweepResult(out, tuple(files), tuple(summaries), total, n_failed, failures, notes)

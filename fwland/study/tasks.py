@@ -86,5 +86,13 @@ def call_captured(fn: Callable[[Any], Any], task: Any, timeout_s: float | None =
     return result
 
 
+def worker_died_failure() -> TaskFailure:
+    """A task whose worker process died on every attempt: the same text for every executor (the
+    exit code or signal is not known to all of them; reports must not depend on the executor)."""
+    return TaskFailure(
+        "worker_died", f"the worker process died running it, on each of {MAX_ATTEMPTS} attempts"
+    )
+
+
 def timeout_failure(timeout_s: float) -> TaskFailure:
     return TaskFailure("timeout", f"ran longer than the {timeout_s:g} s task timeout")

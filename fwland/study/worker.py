@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import functools
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -34,7 +34,7 @@ from fwland.sensing.cycles import build_detector_inputs
 from fwland.sim.scenarios import draw_scenario
 from fwland.sim.simulator import simulate
 from fwland.study.faults import maybe_inject
-from fwland.study.plan import SimTask
+from fwland.study.plan import SimTask, SweepPlan
 from fwland.study.tasks import TaskFailure
 
 
@@ -122,6 +122,53 @@ def run_sim_point(task: SimTask) -> dict[str, Any]:
         out["metrics"][path] = metrics_record(m)
     out["elapsed_s"] = time.perf_counter() - t0
     return out
+
+
+def record_check(plan: SweepPlan) -> Callable[[str, Any], str | None]:
+    """``check(key, record)`` for the run store: None if ``record`` is what
+    :func:`outcome_record` writes for a run of ``plan``, else what is wrong (a resume reads
+    nothing a sweep of this plan did not write)."""
+    keys = plan.task_keys()
+    n_points = len(plan.points)
+    paths = plan.airspeed_paths
+
+    def check(key: str, rec: Any) -> str | None:
+        if key not in keys:
+            return f"run {key!r} is not a run of this sweep"
+        status = rec.get("status")
+        if status not in ("ok", "failed"):
+            return f"run {key}: status {status!r} is neither 'ok' nor 'failed'"
+        if not isinstance(rec.get("failure_reason"), str) or not isinstance(rec.get("draw"), dict):
+            return f"run {key}: no failure_reason text or draw values"
+        if status == "failed":
+            return None
+        flags, metrics = rec.get("flags"), rec.get("metrics")
+        if not isinstance(flags, dict) or any(
+            not isinstance(flags.get(f), bool) for f in RUN_FLAGS
+        ):
+            return f"run {key}: flags missing or not true/false ({', '.join(RUN_FLAGS)})"
+        if not isinstance(metrics, dict):
+            return f"run {key}: no metrics"
+        for path in paths:
+            arrays = metrics.get(path)
+            if not isinstance(arrays, dict):
+                return f"run {key}: no metrics for the {path} airspeed path"
+            for name in POINT_METRICS:
+                values = arrays.get(name)
+                if not isinstance(values, list) or len(values) != n_points:
+                    return (
+                        f"run {key}: metric {name} ({path}) is not a list of {n_points} "
+                        "numbers, one per parameter point"
+                    )
+                if not all(type(v) in (int, float) for v in values):
+                    return f"run {key}: metric {name} ({path}) holds a value that is not a number"
+                if name in BOOL_METRICS and not all(v in (0, 1) for v in values):
+                    return f"run {key}: metric {name} ({path}) holds a value other than 0 or 1"
+                if name in COUNT_METRICS and not all(0 <= v < 2**53 for v in values):
+                    return f"run {key}: metric {name} ({path}) holds an impossible count"
+        return None
+
+    return check
 
 
 def outcome_record(task: SimTask, outcome: Any) -> dict[str, Any]:

@@ -15,7 +15,7 @@ import pytest
 from fwland.core.errors import FwlandError
 from fwland.study.executors import SerialExecutor, make_executor
 from fwland.study.process_pool import ProcessExecutor
-from fwland.study.tasks import TaskFailure, call_captured
+from fwland.study.tasks import TaskFailure, call_captured, worker_died_failure
 from tests.helpers import (
     REPO,
     always_die,
@@ -73,16 +73,16 @@ def test_a_task_that_kills_its_worker_twice_is_reported(
     failure = out.pop((1, str(tmp_path)))
     assert isinstance(failure, TaskFailure)
     assert failure.kind == "worker_died"
-    assert "SIGKILL" in failure.reason
+    assert failure == worker_died_failure()  # the same text as dask's (issue 15 finding 9)
     assert len(list(tmp_path.iterdir())) == 2  # first attempt + one retry
     assert {k[0]: v for k, v in out.items()} == {0: 0, 2: 4, 3: 9}
     assert dict(pool.imap_unordered(square, [7])) == {7: 49}  # the pool still works
 
 
-def test_a_segfault_is_reported_with_its_signal(pool: ProcessExecutor) -> None:
+def test_a_segfault_is_reported(pool: ProcessExecutor) -> None:
     out = dict(pool.imap_unordered(segfault, range(3)))
     assert out[0] == TaskFailure(
-        "worker_died", "worker process died (killed by SIGSEGV) on each of 2 attempts"
+        "worker_died", "the worker process died running it, on each of 2 attempts"
     )
     assert out[1] == 1 and out[2] == 2
 
@@ -131,7 +131,10 @@ def test_tasks_are_pulled_lazily(pool: ProcessExecutor) -> None:
 
 
 def test_make_executor_choices() -> None:
-    assert isinstance(make_executor("process", 1), SerialExecutor)
+    with make_executor("process", 1) as ex:  # a worker process for --jobs 1 too (finding 17)
+        assert isinstance(ex, ProcessExecutor) and ex.jobs == 1
+    with make_executor("process", 8, max_workers=3) as ex:  # never more workers than tasks
+        assert ex.jobs == 3
     with make_executor("process", 2) as ex:
         assert isinstance(ex, ProcessExecutor) and ex.jobs == 2
     with pytest.raises(FwlandError, match="--executor 'threads' is unknown: use one of process"):

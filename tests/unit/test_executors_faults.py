@@ -40,4 +40,4 @@ def test_exit_once_is_retried_by_the_pool(monkeypatch: pytest.MonkeyPatch, tmp_p
         out = dict(pool.imap_unordered(inject_then_square, range(4)))
     assert out[1] == 1 and out[0] == 0 and out[3] == 9
     assert isinstance(out[2], TaskFailure) and out[2].kind == "worker_died"
-    assert "exit code 70" in out[2].reason
+    assert "died running it, on each of 2 attempts" in out[2].reason

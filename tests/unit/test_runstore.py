@@ -82,7 +82,7 @@ def test_corruption_in_the_middle_is_an_error(tmp_path: Path) -> None:
         store.append("r0", {"x": 0})
     records = store_path(tmp_path) / RECORDS_NAME
     records.write_bytes(b"garbage\n" + records.read_bytes())
-    with pytest.raises(InputFileError, match=r"runs.jsonl line 1 is not a run record"):
+    with pytest.raises(InputFileError, match=r"run store damaged: .*runs.jsonl line 1: not JSON"):
         RunStore.open(tmp_path, SETTINGS, resume=True)
 
 
