@@ -118,7 +118,8 @@ class FixedwingLandDetector:
         return landed, raw
 
     def _lpos_fresh(self, c: _Cycle) -> bool:
-        return math.isfinite(c.lpos_age_s) and round(c.lpos_age_s * 1e6) < self._lpos_timeout_us
+        age_us = c.lpos_age_s * 1e6  # an age of 1e308 s is finite, its microseconds are not
+        return math.isfinite(age_us) and round(age_us) < self._lpos_timeout_us
 
     def _get_landed_state(self, c: _Cycle) -> bool:
         prof = self._profile

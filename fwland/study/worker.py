@@ -138,15 +138,18 @@ def record_check(plan: SweepPlan) -> Callable[[str, Any], str | None]:
         status = rec.get("status")
         if status not in ("ok", "failed"):
             return f"run {key}: status {status!r} is neither 'ok' nor 'failed'"
-        if not isinstance(rec.get("failure_reason"), str) or not isinstance(rec.get("draw"), dict):
+        draw = rec.get("draw")
+        if not isinstance(rec.get("failure_reason"), str) or not isinstance(draw, dict):
             return f"run {key}: no failure_reason text or draw values"
+        if any(v is not None and type(v) not in (bool, int, float, str) for v in draw.values()):
+            return f"run {key}: a draw value is not a number, true/false or text"
+        flags, metrics = rec.get("flags"), rec.get("metrics")
+        if status == "failed" and flags is None:
+            return None
+        if not isinstance(flags, dict) or any(type(flags.get(f)) is not bool for f in RUN_FLAGS):
+            return f"run {key}: flags missing or not true/false ({', '.join(RUN_FLAGS)})"
         if status == "failed":
             return None
-        flags, metrics = rec.get("flags"), rec.get("metrics")
-        if not isinstance(flags, dict) or any(
-            not isinstance(flags.get(f), bool) for f in RUN_FLAGS
-        ):
-            return f"run {key}: flags missing or not true/false ({', '.join(RUN_FLAGS)})"
         if not isinstance(metrics, dict):
             return f"run {key}: no metrics"
         for path in paths:

@@ -58,7 +58,7 @@ def _busy_sweep(tmp_path: Path) -> tuple[subprocess.Popen[str], list[psutil.Proc
         children = psutil.Process(proc.pid).children()  # workers, and the resource tracker
         workers = [p for p in children if "spawn_main" in " ".join(p.cmdline())]
     assert len(workers) == 2, "the workers did not start"
-    time.sleep(2.0)  # they have imported fwland and picked up a flight
+    time.sleep(1.0)  # they have imported fwland and picked up a flight
     return proc, workers
 
 

@@ -249,4 +249,4 @@ def test_devices_and_fifos_as_input_are_refused_without_reading(tmp_path: Path) 
 def test_atomic_write_through_leaves_no_temporaries(tmp_path: Path) -> None:
     node = null_device(tmp_path)
     atomic_write_text(node, "x" * 100_000)
-    assert os.listdir(tmp_path) == ["null"]
+    assert os.listdir(tmp_path) == ["null"] and stat.S_ISCHR(os.lstat(node).st_mode)
