@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import shlex
+import signal
 import sys
 from typing import Any
 
@@ -25,6 +26,14 @@ Examples:
   fwland sweep --executor dask --scheduler tcp://10.0.0.5:8786 --runs 500
   fwland sweep --resume          # continue an interrupted sweep (same options)
 """
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled like Ctrl-C (the workers are stopped; exit code 143)."""
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    raise Terminated
 
 
 def _progress_bar(enabled: bool, unit: str = "flight") -> tuple[Any, Any]:
@@ -75,8 +84,8 @@ def _progress_bar(enabled: bool, unit: str = "flight") -> tuple[Any, Any]:
 @click.option(
     "--params",
     "params_file",
-    type=click.Path(dir_okay=False),
     default=None,
+    metavar="FILE",
     help="Base values from your vehicle's QGC .params file.",
 )
 @click.option("--profile", default="px4-1.18", show_default=True, help="PX4 detector profile.")
@@ -113,7 +122,7 @@ def _progress_bar(enabled: bool, unit: str = "flight") -> tuple[Any, Any]:
     "output_dir",
     default="reports",
     show_default=True,
-    type=click.Path(file_okay=False),
+    metavar="DIR",
     help="Output directory.",
 )
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary table.")
@@ -144,18 +153,27 @@ def sweep_command(quiet: bool, **kw: Any) -> None:
     show = not quiet and sys.stderr.isatty()
     update, close = _progress_bar(show)
     try:
+        previous = signal.signal(signal.SIGTERM, _terminate)  # like Ctrl-C: workers stopped
+    except ValueError:  # not the main thread: leave SIGTERM alone
+        previous = None
+    try:
         result = run_sweep(config, progress=update)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         close()
         click.echo(
             f"\ninterrupted; finished runs are kept in {config.output_dir}. Continue with the "
             "same command plus --resume.",
             err=True,
         )
-        sys.exit(130)
+        sys.exit(143 if isinstance(exc, Terminated) else 130)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     close()
+    for why in result.unrecommended:  # even with --quiet: the sweep did not do its job
+        click.echo(f"fwland: error: {why}", err=True)
     if quiet:
-        return
+        sys.exit(1 if result.unrecommended else 0)
     click.echo(
         f"{result.n_runs} flights, {result.n_failed} failed; reports in {result.output_dir}/"
     )
@@ -168,6 +186,9 @@ def sweep_command(quiet: bool, **kw: Any) -> None:
             click.echo(f"note ({s['airframe']}/{s['airspeed_path']}): {note}")
     rules: dict[str, list[str]] = {}
     for s in result.summaries:
-        rules.setdefault(s["rule"], []).append(f"{s['airframe']}/{s['airspeed_path']}")
+        if s["recommended"] is not None:
+            rules.setdefault(s["rule"], []).append(f"{s['airframe']}/{s['airspeed_path']}")
     for rule, who in rules.items():
         click.echo(f"rule ({', '.join(who)}): {rule}")
+    if result.unrecommended:
+        sys.exit(1)

@@ -14,9 +14,7 @@ Output: exactly :data:`fwland.detector.mc_model.MC_OUTPUT_COLUMNS`, one row per 
 
 from __future__ import annotations
 
-import io
 import os
-import warnings
 from collections.abc import Mapping
 
 import numpy as np
@@ -26,10 +24,10 @@ from fwland.core.errors import InputFileError
 from fwland.detector.mc_inputs import AGE_COLUMNS, MC_COLUMNS, MulticopterInputs
 from fwland.detector.mc_model import MC_OUTPUT_COLUMNS, McOutput
 from fwland.io.cyclecsv import (
-    _locate_bad_cell,
     _read_text,
     _split_header,
     _write_table,
+    numeric_columns,
     write_atomic,
 )
 
@@ -52,19 +50,7 @@ def parse_mc_inputs_csv(text: str, source: str = "<csv>") -> MulticopterInputs:
             f"{source}: missing required column(s) {', '.join(missing)}; a multicopter cycle "
             f"table names at least {', '.join(required)} (see docs/multicopter.md)"
         )
-    if not body.strip():
-        raise InputFileError(f"{source}: no data rows after the header")
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
-            data = np.loadtxt(io.StringIO(body), delimiter=",", dtype=np.float64, ndmin=2)
-    except ValueError:
-        raise InputFileError(_locate_bad_cell(body, names, first_line, source)) from None
-    if data.shape[0] == 0:
-        raise InputFileError(f"{source}: no data rows after the header")
-    if data.shape[1] != len(names):
-        raise InputFileError(_locate_bad_cell(body, names, first_line, source))
-    columns = {name: data[:, i] for i, name in enumerate(names) if name in MC_COLUMNS}
+    columns = numeric_columns(body, names, first_line, source, MC_COLUMNS)
     _check_values(columns, source)
     return MulticopterInputs.from_columns(columns)
 

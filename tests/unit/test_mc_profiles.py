@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import pickle
 from pathlib import Path
 
@@ -77,7 +78,7 @@ def test_parameters_per_release() -> None:
     assert s16["COM_DISARM_PRFLT"].default == 10.0  # multicopters: 10 s
     assert param_specs("px4-1.18")["COM_DISARM_PRFLT"].default == -1.0  # fixed-wing unchanged
     # each parameter is declared once, in the one table
-    assert PARAMETER_ROWS["COM_DISARM_LAND"].range_in("px4-mc-1.16") == (2.0, -1.0, 20.0)
+    assert PARAMETER_ROWS["COM_DISARM_LAND"].range_in("px4-mc-1.16") == (2.0, -math.inf, math.inf)
     assert PARAMETER_ROWS["LNDFW_AIRSPD_MAX"].range_in("px4-mc-1.16") is None
 
 
