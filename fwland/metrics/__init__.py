@@ -9,7 +9,8 @@ The evidence behind them (docs/evidence.md), pure numpy/scipy: :mod:`~fwland.met
 :mod:`~fwland.metrics.rates` rates with exact and weighted bounds, :mod:`~fwland.metrics.tails`
 the extreme-value tail of the margins, :mod:`~fwland.metrics.importance` cross-entropy
 importance sampling of the scenario drivers, :mod:`~fwland.metrics.coverage` the synthetic check
-of the bounds and :mod:`~fwland.metrics.evidence` the recommendation with its evidence.
+of the bounds and :mod:`~fwland.metrics.evidence` the recommendation's default risk target
+(the rule is :mod:`fwland.study.recommend`'s).
 
 It may import fwland.core and fwland.detector.
 """

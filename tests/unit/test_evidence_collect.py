@@ -151,3 +151,12 @@ def test_rule_says_how_many_flights_would_decide() -> None:
     assert not rec.qualified and rec.flights_needed_n is not None
     assert rec.additional_flights_n == rec.flights_needed_n - 400 > 0
     assert "more" in rec.message
+    assert rec.nearest_bad is None  # no event anywhere: no point "where one was seen"
+
+
+def test_rule_says_when_more_flights_would_not_help() -> None:
+    pe = _path(400, (-1.0, -1.0, -1.0), (0, 0, 0))  # false disarms in most runs everywhere
+    rec = recommend_with_evidence(pe.grid(P), max_risk_per_1000_flights=1.0)
+    assert not rec.qualified and rec.index is None
+    assert rec.flights_needed_n is None and rec.additional_flights_n is None
+    assert "more flights would not change that" in rec.message
