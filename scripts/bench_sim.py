@@ -64,7 +64,7 @@ def main() -> None:
     )
     trace = sim.simulate(draw)  # warm-up, and the step count
     phys_hz = float(trace.meta["physics_rate_hz"])
-    steps = round((trace.n - 1) * phys_hz / float(trace.meta["rate_hz"]))
+    steps = int(trace.meta["jsbsim_steps"])  # by phase (fwland.sim.simulator.PhysicsRates)
     # Interleaved so that load from other processes hits both alike; best of each.
     best_sim, best_bare = math.inf, math.inf
     for _ in range(args.repeat):

@@ -18,7 +18,8 @@ Prints one ``name: value`` line per figure, all measured in this run:
 * ``report_phase_share``: the report phase (after the last flight is stored: reading the run
   store, the per-run tables, aggregates, heat maps, JSON) over the sweep's wall time. Goal:
   below 0.1.
-* ``physics_hz``: the JSBSim rate the sweep flew (:data:`fwland.sim.simulator.MIN_PHYSICS_HZ`).
+* ``physics_hz``: the JSBSim rates the sweep flew, contact / air / rest
+  (:data:`fwland.sim.simulator.DEFAULT_PHYSICS`).
 
 Each sweep runs in a fresh interpreter (``python -c``) so its memory and time are its own.
 The machine must be otherwise idle for the rates to mean anything.
@@ -40,7 +41,7 @@ from typing import Any
 
 import psutil  # type: ignore[import-untyped]
 
-from fwland.sim.simulator import MIN_PHYSICS_HZ
+from fwland.sim.simulator import DEFAULT_PHYSICS
 from fwland.study.plan import SweepConfig, plan_sweep
 
 CHILD = (
@@ -118,7 +119,7 @@ def main() -> int:
     print(f"flights_small: {small['flights']} ({small['failed']} failed)")
     print(f"flights_large: {large['flights']} ({large['failed']} failed)")
     print(f"wall_s_large: {large['wall_s']:.1f}")
-    print(f"physics_hz: {MIN_PHYSICS_HZ:g}")
+    print(f"physics_hz: {DEFAULT_PHYSICS.label()} (contact / air / rest)")
     print(f"flights_per_s_jobs2: {rate:.2f}")
     print(f"minutes_for_10000_flights: {10000 / rate / 60:.1f}")
     print(f"peak_rss_mb_small: {small['peak_rss_mb']:.0f}")

@@ -36,12 +36,14 @@ from typing import Any
 
 from fwland.io.csvformat import fmt_metric
 from fwland.io.plotting import pyplot
+from fwland.sim.simulator import DEFAULT_PHYSICS, PhysicsRates
 from fwland.study.convergence import (
     DEFAULT_TOLERANCES,
     DELAYS,
     EVENTS,
     FACTS,
     REFERENCE_PHYSICS_HZ,
+    STUDY_PHASE_RATES,
     STUDY_RATES_HZ,
     STUDY_TRACE_HZ,
     compare,
@@ -54,23 +56,34 @@ from fwland.study.convergence import (
 from fwland.study.plan import SimTask, SweepConfig, SweepPlan, plan_sweep
 
 TRACE_HZ = STUDY_TRACE_HZ
-#: A configuration: (physics Hz, trace Hz, JSBSim reseeded).
-Config = tuple[float, float, bool]
-REFERENCE: Config = (REFERENCE_PHYSICS_HZ, TRACE_HZ, False)
+#: A configuration: (physics: one rate ``"600"`` or per phase ``"600/200/400"``, contact / air /
+#: rest, fwland.sim.simulator.PhysicsRates; trace Hz; JSBSim reseeded).
+Config = tuple[str, float, bool]
+REFERENCE: Config = (f"{REFERENCE_PHYSICS_HZ:g}", TRACE_HZ, False)
 #: The yardstick: the reference with another JSBSim seed (another turbulence realisation).
-YARDSTICK: Config = (REFERENCE_PHYSICS_HZ, TRACE_HZ, True)
+YARDSTICK: Config = (f"{REFERENCE_PHYSICS_HZ:g}", TRACE_HZ, True)
 #: Flown besides the study rates: the yardstick.
 EXTRA_CONFIGS: tuple[Config, ...] = (YARDSTICK,)
 SUBSETS = ("deterministic", "turbulent")
 
 
+def rates_of(physics: str) -> PhysicsRates:
+    """``"600"`` or ``"600/200/400"`` as :class:`PhysicsRates`."""
+    hz = [float(x) for x in physics.split("/")]
+    return PhysicsRates.fixed(hz[0]) if len(hz) == 1 else PhysicsRates(*hz)
+
+
+def is_fixed(physics: str) -> bool:
+    return "/" not in physics
+
+
 def _fly(args: tuple[SimTask, Config]) -> dict[str, Any]:
-    task, (physics_hz, rate_hz, reseed) = args
-    return fly_at(task, physics_hz, rate_hz, reseed=reseed)
+    task, (physics, rate_hz, reseed) = args
+    return fly_at(task, rates_of(physics), rate_hz, reseed=reseed)
 
 
 def label(cfg: Config) -> str:
-    return f"{cfg[0]:g}/{cfg[1]:g}" + (" reseeded" if cfg[2] else "")
+    return f"{cfg[0]} @ {cfg[1]:g}" + (" reseeded" if cfg[2] else "")
 
 
 def run_study(
@@ -119,7 +132,7 @@ def write_runs_csv(
         w.writerow(cols)
         for cfg, runs in results.items():
             for i, (t, r) in enumerate(zip(tasks, runs, strict=True)):
-                row = [f"{cfg[0]:g}", f"{cfg[1]:g}", str(int(cfg[2])), t.run.airframe]
+                row = [cfg[0], f"{cfg[1]:g}", str(int(cfg[2])), t.run.airframe]
                 row += [t.run.scenario]
                 row += [str(t.run.draw_index), r["status"].split(":")[0]]
                 row += [fmt_metric(r["facts"].get(k, math.nan)) for k in FACTS]
@@ -139,20 +152,33 @@ def plot(path: Path, table: Sequence[Mapping[str, Any]]) -> None:
     plt = pyplot("the convergence figure")
     fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
 
-    def rows(subset: str) -> list[Mapping[str, Any]]:
+    def rows(subset: str, fixed: bool = True) -> list[Mapping[str, Any]]:
         return [
             r
             for r in table
-            if r["subset"] == subset and r["trace_hz"] == TRACE_HZ and not r["reseeded"]
+            if r["subset"] == subset
+            and r["trace_hz"] == TRACE_HZ
+            and not r["reseeded"]
+            and is_fixed(r["physics_hz"]) == fixed
         ]
 
     det = rows("deterministic")
-    x = [r["physics_hz"] for r in det]
+    x = [float(r["physics_hz"]) for r in det]
     ax = axes[0]
     for name, _a, _r in tol.facts:
-        ax.plot(x, [100 * r[f"{name}_within"] for r in det], "o-", label=name)
+        line = ax.plot(x, [100 * r[f"{name}_within"] for r in det], "o-", label=name)[0]
+        for r in rows("deterministic", fixed=False):  # per phase: at its contact rate
+            ax.plot(
+                [rates_of(r["physics_hz"]).contact_hz],
+                [100 * r[f"{name}_within"]],
+                "*" if r["physics_hz"] == DEFAULT_PHYSICS.label() else "x",
+                color=line.get_color(),
+                ms=9,
+            )
     for lbl in ("default", "recommended"):
         ax.plot(x, [100 * r[f"events_same_{lbl}"] for r in det], "s--", label=f"events, {lbl}")
+    ax.plot([], [], "k*", ms=9, label=f"per phase {DEFAULT_PHYSICS.label()} (contact/air/rest)")
+    ax.plot([], [], "kx", ms=9, label="per phase, air rate only")
     ax.axhline(100 * tol.share, color="k", ls="--", lw=0.8, label=f"{100 * tol.share:g} % (facts)")
     ax.axhline(100 * tol.events_share, color="r", ls=":", lw=0.8, label="99 % (events)")
     ax.set_xscale("log")
@@ -166,9 +192,20 @@ def plot(path: Path, table: Sequence[Mapping[str, Any]]) -> None:
         sub = rows(subset)
         for d in DELAYS:
             key = f"{d}_p95_diff_recommended"
-            ax.plot(
-                [r["physics_hz"] for r in sub], [r[key] for r in sub], style, label=f"{d}, {subset}"
-            )
+            line = ax.plot(
+                [float(r["physics_hz"]) for r in sub],
+                [r[key] for r in sub],
+                style,
+                label=f"{d}, {subset}",
+            )[0]
+            for r in rows(subset, fixed=False):
+                ax.plot(
+                    [rates_of(r["physics_hz"]).contact_hz],
+                    [r[key]],
+                    "*" if r["physics_hz"] == DEFAULT_PHYSICS.label() else "x",
+                    color=line.get_color(),
+                    ms=9,
+                )
     for r in table:
         if r["reseeded"] and r["subset"] == "turbulent":
             ax.axhline(
@@ -243,12 +280,18 @@ def print_distributions(dist: Sequence[Mapping[str, Any]]) -> None:
         print(f"{label((r['physics_hz'], r['trace_hz'], r['reseeded'])):<18}{ks:>9.3f}  {cells}")
 
 
+def verdicts(table: Sequence[Mapping[str, Any]], subset: str | None = None) -> dict[str, bool]:
+    """Per physics configuration (not reseeded): whether it fails (on ``subset``, or either)."""
+    fails: dict[str, bool] = {}
+    for r in table:
+        if r["trace_hz"] == TRACE_HZ and not r["reseeded"] and subset in (None, r["subset"]):
+            fails[r["physics_hz"]] = fails.get(r["physics_hz"], False) or bool(r["fails"])
+    return fails
+
+
 def choose(table: Sequence[Mapping[str, Any]]) -> float:
     """The lowest study rate that passes on both subsets, every finer study rate passing too."""
-    fails: dict[float, bool] = {}
-    for r in table:
-        if r["trace_hz"] == TRACE_HZ and not r["reseeded"]:
-            fails[r["physics_hz"]] = fails.get(r["physics_hz"], False) or bool(r["fails"])
+    fails = {float(k): v for k, v in verdicts(table).items() if is_fixed(k)}
     chosen = REFERENCE_PHYSICS_HZ
     for rate in sorted(fails, reverse=True):
         if fails[rate]:
@@ -264,7 +307,7 @@ def replot(out: Path) -> None:
         for r in csv.DictReader(f):
             row: dict[str, Any] = {}
             for k, v in r.items():
-                if k in ("subset", "fails"):
+                if k in ("subset", "fails", "physics_hz"):
                     row[k] = v
                 elif k == "reseeded":
                     row[k] = v not in ("0", "0.0000", "False")
@@ -291,7 +334,8 @@ def main() -> int:
         plan = plan_sweep(
             SweepConfig(airframes=tuple(args.airframe), runs=args.runs, output_dir=tmp)
         )
-    configs: list[Config] = [(r, TRACE_HZ, False) for r in STUDY_RATES_HZ]
+    configs: list[Config] = [(f"{r:g}", TRACE_HZ, False) for r in STUDY_RATES_HZ]
+    configs += [(r.label(), TRACE_HZ, False) for r in STUDY_PHASE_RATES]
     configs += EXTRA_CONFIGS
     t0 = time.perf_counter()
     results = run_study(plan, configs, args.jobs)
@@ -356,6 +400,10 @@ def main() -> int:
         print(f"{cfg:<18}{r['subset']:<14}{int(r['runs']):>5} {cells}  {r['fails'] or 'PASS'}")
     print_distributions(dist)
     print(f"chosen_physics_hz: {choose(table):g}")
+    det = verdicts(table, "deterministic")
+    for r in STUDY_PHASE_RATES:
+        verdict = "fails" if det[r.label()] else "passes"
+        print(f"per phase {r.label()} (contact/air/rest): {verdict} on the deterministic runs")
     return 0
 
 

@@ -209,11 +209,20 @@
         <output>fcs/throttle-pos-norm</output>
       </pure_gain>
     </channel>
+    <!-- JSBSim fixes a component's step when the model loads, so the servo rate below is
+         written per step: 6.667 x fwland/physics/dt-ratio (the current step / the step at
+         load; fwland.sim.session sets it when the physics rate changes, docs/world.md) -->
+    <property value="1">fwland/physics/dt-ratio</property>
     <channel name="surfaces">
+      <pure_gain name="servo rate">
+        <input>fwland/physics/dt-ratio</input>
+        <gain>6.667</gain>
+        <output>fwland/fcs/servo-rate-norm_s</output>
+      </pure_gain>
       <!-- 200 deg/s over 30 deg travel = 6.667 per second (normalised) -->
       <actuator name="elevator actuator">
         <input>fcs/elevator-cmd-norm</input>
-        <rate_limit>6.667</rate_limit>
+        <rate_limit>fwland/fcs/servo-rate-norm_s</rate_limit>
         <clipto> <min>-1</min> <max>1</max> </clipto>
         <output>fcs/elevator-pos-norm</output>
       </actuator>
@@ -224,7 +233,7 @@
       </pure_gain>
       <actuator name="aileron actuator">
         <input>fcs/aileron-cmd-norm</input>
-        <rate_limit>6.667</rate_limit>
+        <rate_limit>fwland/fcs/servo-rate-norm_s</rate_limit>
         <clipto> <min>-1</min> <max>1</max> </clipto>
         <output>fcs/aileron-pos-norm</output>
       </actuator>
@@ -235,7 +244,7 @@
       </pure_gain>
       <actuator name="rudder actuator">
         <input>fcs/rudder-cmd-norm</input>
-        <rate_limit>6.667</rate_limit>
+        <rate_limit>fwland/fcs/servo-rate-norm_s</rate_limit>
         <clipto> <min>-1</min> <max>1</max> </clipto>
         <output>fcs/rudder-pos-norm</output>
       </actuator>

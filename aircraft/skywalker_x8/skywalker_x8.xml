@@ -188,7 +188,16 @@
         <output>fcs/throttle-pos-norm</output>
       </pure_gain>
     </channel>
+    <!-- JSBSim fixes a component's step when the model loads, so the servo rate below is
+         written per step: 6.667 x fwland/physics/dt-ratio (the current step / the step at
+         load; fwland.sim.session sets it when the physics rate changes, docs/world.md) -->
+    <property value="1">fwland/physics/dt-ratio</property>
     <channel name="elevons">
+      <pure_gain name="servo rate">
+        <input>fwland/physics/dt-ratio</input>
+        <gain>6.667</gain>
+        <output>fwland/fcs/servo-rate-norm_s</output>
+      </pure_gain>
       <summer name="elevon left cmd">
         <input>fcs/elevator-cmd-norm</input>
         <input>fcs/aileron-cmd-norm</input>
@@ -204,13 +213,13 @@
       <!-- 200 deg/s over 30 deg travel = 6.667 per second (normalised) -->
       <actuator name="elevon left actuator">
         <input>fcs/elevon-left-cmd-norm</input>
-        <rate_limit>6.667</rate_limit>
+        <rate_limit>fwland/fcs/servo-rate-norm_s</rate_limit>
         <clipto> <min>-1</min> <max>1</max> </clipto>
         <output>fcs/elevon-left-pos-norm</output>
       </actuator>
       <actuator name="elevon right actuator">
         <input>fcs/elevon-right-cmd-norm</input>
-        <rate_limit>6.667</rate_limit>
+        <rate_limit>fwland/fcs/servo-rate-norm_s</rate_limit>
         <clipto> <min>-1</min> <max>1</max> </clipto>
         <output>fcs/elevon-right-pos-norm</output>
       </actuator>

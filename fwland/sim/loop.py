@@ -4,9 +4,10 @@ Once per output sample: record the state row; feed the vehicle's launch detector
 with launch detection on) and ask it at 50 Hz; every ``div``-th sample update the pilot and write
 its commands (the hand's stroke every sample while held); write the gusts and fwland's own
 surface-layer turbulence at the current height (the mean wind profile is applied by JSBSim every
-physics step, docs/world.md); then run ``sub`` JSBSim steps (see :mod:`fwland.sim.simulator` for
-the rates). The loop is the simulator's Python cost per JSBSim step (``scripts/bench_sim.py``),
-hence the bound property handles and the inlined state update.
+physics step, docs/world.md); then run the phase's JSBSim steps (free flight, near or on the
+ground, parked: see :mod:`fwland.sim.simulator` for the rates). The loop is the simulator's
+Python cost per JSBSim step (``scripts/bench_sim.py``), hence the bound property handles and
+the inlined state update.
 """
 
 from __future__ import annotations
@@ -73,20 +74,31 @@ class Recording:
     rows: list[list[float]]
     n_contacts: int
     t_stopped_s: float
+    jsbsim_steps: int = 0  # after the prime, preroll not counted
+
+
+#: The lowest contact's height above which a flight is free (m): the physics runs at its air
+#: rate there (fwland.sim.simulator.PhysicsRates) and is back at the contact rate well before
+#: a contact can touch (a 3 m/s sink covers 2 m in 0.7 s).
+FREE_FLIGHT_AGL_M = 2.0
 
 
 def fly(
     sess: Session,
     plan: Plan,
     wind: WindInputs,
-    steps: tuple[int, int],
+    steps: tuple[tuple[int, int, int], int],
     rate_hz: float,
     timeout_s: float | None,
 ) -> Recording:
     """The loop, once per sample: record, the launch detector, every ``div``-th sample the pilot
-    and its commands, the gusts and turbulence, then ``sub`` JSBSim steps (``steps = (sub,
-    div)``)."""
-    sub, div = steps
+    and its commands, the gusts and turbulence, then the phase's JSBSim steps (``steps =
+    ((contact, air, rest), div)``: sub-steps per sample near or on the ground or in the hand,
+    in free flight, parked; the step changes through :meth:`Session.set_step`)."""
+    (sub_contact, sub_air, sub_rest), div = steps
+    multirate = not (sub_contact == sub_air == sub_rest)
+    sub = sub_contact
+    free_ft = FREE_FLIGHT_AGL_M / FT_M
     k = len(sess.af.contact_names)
     getters = [sess.getter(n) for n in STATE_PROPS]
     getters += [sess.getter(f"{pre}/WOW") for pre in sess.contact_prefix]
@@ -114,6 +126,7 @@ def fly(
     rows: list[list[float]] = []
     t_end, t_rest, rest_since = plan.t_max_s, math.nan, math.nan
     hand_live = True
+    n_steps = 0
     # Prime: forces of sample 0 already include the pilot's first commands (the hand).
     _observe([g() for g in getters], st, 0.0, wow, agl)
     pilot.update(st)
@@ -201,13 +214,22 @@ def fly(
                 cmd.gust_e(g_e / FT_M)
                 cmd.gust_d(g_d / FT_M)
                 last_gust = (g_n, g_e, g_d)
+        if multirate:
+            if hand_live or max(row[wow]) > 0.0:
+                s_i = sub_contact if math.isnan(rest_since) else sub_rest
+            else:
+                s_i = sub_air if min(row[agl]) > free_ft else sub_contact
+            if s_i != sub:
+                sub = s_i
+                sess.set_step(dt / sub)
+        n_steps += sub
         for _ in range(sub):
             run()
         if time.perf_counter() > deadline:
             raise SimulationTimeout(
                 f"{sess.af.name}: over {timeout_s} s wall clock at t = {t:.1f} s"
             )
-    return Recording(rows, k, t_rest)
+    return Recording(rows, k, t_rest, n_steps)
 
 
 def _observe(row: list[float], st: State, t: float, wow: slice, agl: slice) -> bool:

@@ -149,13 +149,14 @@ def build_trace(
     draw: ScenarioDraw,
     plan: Plan,
     rec: Recording,
-    rates_hz: tuple[float, float, float],
+    rates_hz: tuple[float, tuple[float, float, float], float],
     g_m_s2: float,
     mass_kg: float,
     vibration: Vibration | None = None,
     gust: np.ndarray | None = None,
 ) -> Trace:
-    """The trace of a recorded flight; ``rates_hz``: (sample, physics, control) rates;
+    """The trace of a recorded flight; ``rates_hz``: (sample, physics (contact, air, rest),
+    control) rates;
     ``gust``: the loop's gust series at 10 m (m/s per sample; None: none)."""
     rate_hz = rates_hz[0]
     data = np.asarray(rec.rows, dtype=np.float64)
@@ -241,6 +242,7 @@ def build_trace(
         vibration=vibration,
     )
     meta = _meta(draw, plan, trace, rates_hz, i_td)
+    meta["jsbsim_steps"] = rec.jsbsim_steps
     meta["t_stopped_s"] = rec.t_stopped_s
     meta["rocking_p95_rad_s"] = rocking_p95_rad_s(trace)
     parked = trace.on_ground & ~trace.held
@@ -261,7 +263,11 @@ def rocking_p95_rad_s(trace: Trace) -> float:
 
 
 def _meta(
-    draw: ScenarioDraw, plan: Plan, tr: Trace, rates_hz: tuple[float, float, float], i_td: int
+    draw: ScenarioDraw,
+    plan: Plan,
+    tr: Trace,
+    rates_hz: tuple[float, tuple[float, float, float], float],
+    i_td: int,
 ) -> dict[str, Any]:
     """Provenance and a few measured facts of the flight (JSON-serialisable). The run key and
     the flags the sensors need are typed fields of the trace, not entries here."""
@@ -271,7 +277,8 @@ def _meta(
         "draw": draw.flat(),
         "jsbsim_version": JSBSIM_VERSION,
         "rate_hz": rate_hz,
-        "physics_rate_hz": physics_hz,
+        "physics_rate_hz": physics_hz[0],  # near or on the ground (the finest)
+        "physics_rates_hz": dict(zip(("contact", "air", "rest"), physics_hz, strict=True)),
         "control_rate_hz": control_hz,
         "auto_takeoff": hand,
         "max_height_agl_m": float(tr.height_agl_m.max()),

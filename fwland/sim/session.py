@@ -75,6 +75,8 @@ STATE_PROPS: tuple[str, ...] = (
     "fcs/throttle-cmd-norm",  # 22
 )
 N_STATE = len(STATE_PROPS)
+#: The model property by which the step changes the servo rate limits (aircraft/*/*.xml).
+DT_RATIO_PROP = "fwland/physics/dt-ratio"
 
 
 class Session:
@@ -86,16 +88,35 @@ class Session:
         fdm.set_debug_level(0)
         fdm.disable_output()
         fdm.set_aircraft_path(str(model_root(af.name)))
+        # before the model loads: JSBSim fixes each flight-control component's step (a servo's
+        # rate limit per step) when it is built, at the step set then (1/120 s by default)
+        fdm.set_dt(dt_s)
         if not fdm.load_model(af.model_name):
             raise SimulationError(f"JSBSim could not load model {af.model_name!r}")
-        fdm.set_dt(dt_s)
         fdm["simulation/randomseed"] = float(randomseed)
         fdm["ic/h-agl-ft"] = 100.0
         fdm.run_ic()  # computes the mass properties (inertia/*) the planners read
         self.fdm = fdm
         self.af = af
+        self.dt_load_s = dt_s
         self.pm = fdm.get_property_manager()
+        # models whose servo rates follow the step (docs/world.md): older user models lack it
+        # and fly at the load step throughout
+        self._dt_ratio = self.setter(DT_RATIO_PROP) if self.pm.hasNode(DT_RATIO_PROP) else None
         self.contact_prefix = [self._contact_prefix(i) for i in range(len(af.contact_names))]
+
+    @property
+    def multirate(self) -> bool:
+        """Whether the physics step may change during the run (:meth:`set_step`)."""
+        return self._dt_ratio is not None
+
+    def set_step(self, dt_s: float) -> None:
+        """Integrate the next steps at ``dt_s`` (a :attr:`multirate` model only): JSBSim's
+        step and the model's ``fwland/physics/dt-ratio``, which scales the servo rate limits
+        built for the load step."""
+        assert self._dt_ratio is not None
+        self.fdm.set_dt(dt_s)
+        self._dt_ratio(dt_s / self.dt_load_s)
 
     def _contact_prefix(self, i: int) -> str:
         for base in ("contact/unit", "gear/unit"):

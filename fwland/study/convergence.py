@@ -26,7 +26,7 @@ from fwland.core import seeding
 from fwland.core.trace import Trace
 from fwland.sim.errors import SimulationError
 from fwland.sim.scenarios import draw_scenario
-from fwland.sim.simulator import simulate
+from fwland.sim.simulator import DEFAULT_PHYSICS, PhysicsRates, simulate
 from fwland.sim.world import JSBSIM_TURBULENCE_FLOOR_M
 from fwland.study.aggregate import Aggregator, order_statistic
 from fwland.study.plan import SimTask, SweepPlan
@@ -40,6 +40,12 @@ STUDY_TRACE_HZ = 200.0
 #: The rates of the study: whole multiples of the trace rate (JSBSim takes a whole number of
 #: steps per trace sample, so 300 Hz would be flown as 400 Hz).
 STUDY_RATES_HZ: tuple[float, ...] = (1200.0, 800.0, 600.0, 400.0, 200.0)
+#: Per-phase rates of the study (contact / air / rest, fwland.sim.simulator.PhysicsRates): the
+#: sweep's default and the air rate alone.
+STUDY_PHASE_RATES: tuple[PhysicsRates, ...] = (
+    DEFAULT_PHYSICS,
+    PhysicsRates(DEFAULT_PHYSICS.contact_hz, DEFAULT_PHYSICS.air_hz, DEFAULT_PHYSICS.contact_hz),
+)
 
 #: Facts of one flight compared with the reference (nan where the flight has none).
 FACTS: tuple[str, ...] = (
@@ -154,9 +160,10 @@ def flight_facts(trace: Trace) -> dict[str, float]:
 
 
 def fly_at(
-    task: SimTask, physics_hz: float, rate_hz: float, *, reseed: bool = False
+    task: SimTask, physics_hz: float | PhysicsRates, rate_hz: float, *, reseed: bool = False
 ) -> dict[str, Any]:
-    """One draw of ``task`` at ``physics_hz`` (trace at ``rate_hz``): its facts and, per
+    """One draw of ``task`` at ``physics_hz`` (one rate, or one per phase; trace at
+    ``rate_hz``): its facts and, per
     airspeed path, its :class:`~fwland.metrics.definitions.RunMetrics` at every point.
     ``reseed``: JSBSim's random numbers (its turbulence) from another seed, nothing else."""
     run = task.run

@@ -117,7 +117,8 @@ def test_a_reachable_target_picks_the_lowest_held_landing_delay(tmp_path: Path) 
     rec = ev["recommended"]
     row = grid[chosen]
     assert rec["flights_n"] == int(row["flights_n"]) == 5
-    assert rec["flight_hours"] == pytest.approx(_f(row["flight_hours"]), rel=1e-3)
+    # the table has fixed 4 decimals (fwland.io.csvformat.fmt_metric)
+    assert rec["flight_hours"] == pytest.approx(_f(row["flight_hours"]), abs=5e-5)
     fd = rec["rates"]["false_disarm"]
     assert fd["upper_per_1000_flights"] == pytest.approx(
         _f(row["false_disarm_upper_per_1000_flights"]), rel=1e-3

@@ -1,10 +1,11 @@
-"""The physics rate is converged (issue 14; docs/world.md "Integration"): four draws without
+"""The physics rates are converged (issue 14; docs/world.md "Integration"): four draws without
 JSBSim's per-step turbulence (approaches, a hand launch, a parked vehicle in wind) flown at the
-default rate and at the 1200 Hz reference stay within the study's tolerances
+default per-phase rates (600 Hz near the ground and in the hand, 200 Hz in free flight, 400 Hz
+parked), at 600 Hz throughout and at the 1200 Hz reference stay within the study's tolerances
 (:data:`fwland.study.convergence.DEFAULT_TOLERANCES`: flight facts, detector delays and events
-at the PX4 default), and the rates below fail them where the study found it: 400 Hz on the
-aerosonde's touchdown sink (draw 0 of its approaches), 200 Hz on the parked contact chatter.
-The whole study is ``scripts/study_convergence.py``."""
+at the PX4 default), and the rates below fail them where the study found it: 400 Hz throughout
+on the aerosonde's touchdown sink (draw 0 of its approaches), 200 Hz throughout on the parked
+contact chatter. The whole study is ``scripts/study_convergence.py``."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from typing import Any
 
 import pytest
 
-from fwland.sim.simulator import MIN_PHYSICS_HZ
+from fwland.sim.simulator import DEFAULT_PHYSICS, MIN_PHYSICS_HZ, PhysicsRates
 from fwland.study.convergence import (
     REFERENCE_PHYSICS_HZ,
     STUDY_TRACE_HZ,
@@ -43,9 +44,13 @@ def _task(airframe: str, scenario: str, draw: int) -> SimTask:
 
 
 @pytest.fixture(scope="module")
-def flights() -> dict[float, list[dict[str, Any]]]:
+def flights() -> dict[float | PhysicsRates, list[dict[str, Any]]]:
     tasks = [_task(*d) for d in DRAWS]
-    rates = (REFERENCE_PHYSICS_HZ, MIN_PHYSICS_HZ)
+    rates: tuple[float | PhysicsRates, ...] = (
+        REFERENCE_PHYSICS_HZ,
+        MIN_PHYSICS_HZ,
+        DEFAULT_PHYSICS,
+    )
     out = {r: [fly_at(t, r, STUDY_TRACE_HZ) for t in tasks] for r in rates}
     out[400.0] = [fly_at(tasks[3], 400.0, STUDY_TRACE_HZ)]  # the aerosonde's landing
     out[200.0] = [fly_at(tasks[2], 200.0, STUDY_TRACE_HZ)]  # the parked one
@@ -56,15 +61,18 @@ def _default_points(runs: list[dict[str, Any]], index: int) -> dict[str, list[di
     return {"default": [dict.fromkeys(r["metrics"], index) for r in runs]}
 
 
-def test_the_default_rate_is_the_studys_and_below_the_reference() -> None:
-    assert MIN_PHYSICS_HZ == 600.0 < REFERENCE_PHYSICS_HZ
-    assert MIN_PHYSICS_HZ % STUDY_TRACE_HZ == 0  # whole JSBSim steps per trace sample
+def test_the_default_rates_are_the_studys_and_below_the_reference() -> None:
+    assert PhysicsRates(600.0, 200.0, 400.0) == DEFAULT_PHYSICS
+    assert DEFAULT_PHYSICS.contact_hz == MIN_PHYSICS_HZ < REFERENCE_PHYSICS_HZ
+    for hz in (DEFAULT_PHYSICS.contact_hz, DEFAULT_PHYSICS.air_hz, DEFAULT_PHYSICS.rest_hz):
+        assert hz % STUDY_TRACE_HZ == 0  # whole JSBSim steps per trace sample
 
 
+@pytest.mark.parametrize("rates", [MIN_PHYSICS_HZ, DEFAULT_PHYSICS], ids=["600", "per-phase"])
 def test_default_rate_within_tolerances_of_the_reference(
-    flights: dict[float, list[dict[str, Any]]],
+    flights: dict[float | PhysicsRates, list[dict[str, Any]]], rates: float | PhysicsRates
 ) -> None:
-    ref, runs = flights[REFERENCE_PHYSICS_HZ], flights[MIN_PHYSICS_HZ]
+    ref, runs = flights[REFERENCE_PHYSICS_HZ], flights[rates]
     assert all(r["status"] == "ok" for r in (*ref, *runs))
     assert all(r["facts"]["jsbsim_turbulence"] == 0.0 for r in ref)
     with tempfile.TemporaryDirectory() as tmp:
@@ -84,7 +92,7 @@ def test_default_rate_within_tolerances_of_the_reference(
 
 
 def test_400_hz_fails_the_touchdown_sink_tolerance(
-    flights: dict[float, list[dict[str, Any]]],
+    flights: dict[float | PhysicsRates, list[dict[str, Any]]],
 ) -> None:
     ref = [flights[REFERENCE_PHYSICS_HZ][3]]
     figures = compare(ref, flights[400.0], _default_points(ref, 0))
@@ -94,7 +102,7 @@ def test_400_hz_fails_the_touchdown_sink_tolerance(
 
 
 def test_200_hz_fails_the_parked_contact_tolerance(
-    flights: dict[float, list[dict[str, Any]]],
+    flights: dict[float | PhysicsRates, list[dict[str, Any]]],
 ) -> None:
     ref = [flights[REFERENCE_PHYSICS_HZ][2]]
     figures = compare(ref, flights[200.0], _default_points(ref, 0))

@@ -6,16 +6,20 @@ from __future__ import annotations
 import hashlib
 import math
 import multiprocessing as mp
+import re
+import shutil
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from fwland.core.trace import Trace
-from fwland.sim.airframes import AIRFRAMES, get_airframe
+from fwland.sim.airframes import AIRCRAFT_DIR_ENV, AIRFRAMES, get_airframe
 from fwland.sim.errors import SimulationDiverged, SimulationTimeout
 from fwland.sim.record import first_rest_s
 from fwland.sim.scenarios import draw_scenario, nominal_draw
+from fwland.sim.session import Session
 from fwland.sim.simulator import simulate
 
 pytestmark = pytest.mark.jsbsim
@@ -178,7 +182,8 @@ def test_contact_loads_carry_the_weight_at_rest(airframe: str) -> None:
 @pytest.mark.parametrize("airframe", sorted(AIRFRAMES))
 def test_kinematic_acceleration_is_the_derivative_of_velocity(airframe: str) -> None:
     tr = _nominal(airframe, "approach")
-    air = np.flatnonzero(tr.airborne)[10:-10]
+    # past the first 0.2 s (the start's transient, where the acceleration changes fastest)
+    air = np.flatnonzero(tr.airborne)[40:-10]
     for a, v in (
         (tr.a_north_m_s2, tr.v_north_m_s),
         (tr.a_east_m_s2, tr.v_east_m_s),
@@ -186,3 +191,69 @@ def test_kinematic_acceleration_is_the_derivative_of_velocity(airframe: str) -> 
     ):
         assert np.abs(np.gradient(v, tr.t_s)[air] - a[air]).max() < 0.02
         assert np.abs(a[tr.t_s >= tr.t_rest_s + 2.0]).max() < 0.01  # settled on the gear
+
+
+# --- the physics rate per phase (docs/world.md "Integration") ---------------------------------
+
+
+def _servo_rate(sess: Session, steps: int) -> float:
+    """Measured slew rate (normalised per s) of the first servo after a full-scale command."""
+    cmd = "fcs/elevator-cmd-norm"
+    pos = sess.getter(next(n for n in SERVO_POSITIONS if sess.pm.hasNode(n)))
+    sess.set(cmd, -1.0)
+    for _ in range(2000):
+        sess.fdm.run()
+    sess.set(cmd, 1.0)
+    t0, p0 = sess.fdm.get_sim_time(), pos()
+    for _ in range(steps):
+        sess.fdm.run()
+    return (pos() - p0) / (sess.fdm.get_sim_time() - t0)
+
+
+SERVO_POSITIONS = ("fcs/elevon-left-pos-norm", "fcs/elevator-pos-norm")
+
+
+@pytest.mark.parametrize("airframe", sorted(AIRFRAMES))
+def test_servos_slew_at_their_stated_rate_whatever_the_step(airframe: str) -> None:
+    # 200 deg/s over 30 deg of travel = 6.667 per second: at the load step and after a change
+    # (JSBSim fixes a component's step at load: before the fix they slewed at 33.3 per second)
+    sess = Session(get_airframe(airframe), 1.0 / 600.0, 1)
+    sess.set("ic/h-agl-ft", 300.0)
+    sess.set("ic/u-fps", 50.0)
+    sess.fdm.run_ic()
+    assert sess.multirate
+    assert _servo_rate(sess, 30) == pytest.approx(6.667, rel=1e-3)
+    sess.set_step(1.0 / 200.0)
+    assert _servo_rate(sess, 10) == pytest.approx(6.667, rel=1e-3)
+
+
+def test_free_flight_and_parked_phases_take_fewer_steps() -> None:
+    draw = nominal_draw("zagi", "approach")
+    fixed = simulate(draw, physics_hz=600.0)
+    tr = _nominal("zagi", "approach")
+    assert tr.meta["physics_rates_hz"] == {"contact": 600.0, "air": 200.0, "rest": 400.0}
+    assert fixed.meta["jsbsim_steps"] == 3 * (fixed.n - 1)  # 600 Hz on every 200 Hz sample
+    free = int(np.sum(tr.lowest_contact_agl_m[:-1] > 2.0))
+    assert tr.meta["jsbsim_steps"] < fixed.meta["jsbsim_steps"] - 1.9 * free  # 1 step, not 3
+    assert abs(tr.t_touchdown_s - fixed.t_touchdown_s) < 0.05
+
+
+def test_a_model_without_the_step_following_servo_flies_at_one_rate(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # a model as older fwland versions wrote it: constant servo rate limits
+    root = tmp_path / "aircraft"
+    shutil.copytree(Path(__file__).resolve().parents[2] / "aircraft", root)
+    xml = root / "zagi" / "zagi.xml"
+    text = xml.read_text()
+    text = text.replace(
+        "<rate_limit>fwland/fcs/servo-rate-norm_s</rate_limit>", "<rate_limit>6.667</rate_limit>"
+    )
+    text = re.sub(r"<property value=\"1\">fwland/physics/dt-ratio</property>", "", text)
+    text = re.sub(r"<pure_gain name=\"servo rate\">.*?</pure_gain>", "", text, flags=re.S)
+    xml.write_text(text)
+    monkeypatch.setenv(AIRCRAFT_DIR_ENV, str(root))
+    sess = Session(get_airframe("zagi"), 1.0 / 600.0, 1)
+    assert not sess.multirate
+    tr = simulate(nominal_draw("zagi", "approach"))
+    assert tr.meta["jsbsim_steps"] == 3 * (tr.n - 1)
