@@ -94,11 +94,11 @@ def fly(
     """The loop, once per sample: record, the launch detector, every ``div``-th sample the pilot
     and its commands, the gusts and turbulence, then the phase's JSBSim steps (``steps =
     ((contact, air, rest), div)``: sub-steps per sample near or on the ground or in the hand,
-    in free flight, parked; the step changes through :meth:`Session.set_step`)."""
+    in free flight, parked; chosen at each control step, the step changes through
+    :meth:`Session.set_step`)."""
     (sub_contact, sub_air, sub_rest), div = steps
     multirate = not (sub_contact == sub_air == sub_rest)
     sub = sub_contact
-    free_ft = FREE_FLIGHT_AGL_M / FT_M
     k = len(sess.af.contact_names)
     getters = [sess.getter(n) for n in STATE_PROPS]
     getters += [sess.getter(f"{pre}/WOW") for pre in sess.contact_prefix]
@@ -181,6 +181,14 @@ def fly(
                     t_end = min(t_end, t + plan.after_stop_s)
             else:
                 rest_since = math.nan
+            if multirate:  # the phase's rate until the next control step
+                if hand_live or on_ground:
+                    s_i = sub_contact if math.isnan(rest_since) else sub_rest
+                else:
+                    s_i = sub_air if st.h_lc_m > FREE_FLIGHT_AGL_M else sub_contact
+                if s_i != sub:
+                    sub = s_i
+                    sess.set_step(dt / sub)
             if t >= t_end - 1e-9:
                 break
         elif hand_live:
@@ -214,14 +222,6 @@ def fly(
                 cmd.gust_e(g_e / FT_M)
                 cmd.gust_d(g_d / FT_M)
                 last_gust = (g_n, g_e, g_d)
-        if multirate:
-            if hand_live or max(row[wow]) > 0.0:
-                s_i = sub_contact if math.isnan(rest_since) else sub_rest
-            else:
-                s_i = sub_air if min(row[agl]) > free_ft else sub_contact
-            if s_i != sub:
-                sub = s_i
-                sess.set_step(dt / sub)
         n_steps += sub
         for _ in range(sub):
             run()
