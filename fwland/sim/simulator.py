@@ -138,6 +138,7 @@ def simulate(
         rates = physics_hz
     else:
         rates = PhysicsRates.fixed(physics_hz)
+
     def steps(hz: float) -> int:
         return max(1, math.ceil(hz / rate_hz - 1e-9))
 
