@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from scipy.signal import lfilter
 
 from fwland.core.arrays import BoolArray, FloatArray, IntArray
 from fwland.core.params import ParamSet
@@ -135,6 +136,92 @@ def prepare(inputs: DetectorInputs, profile: Profile) -> Prepared:
 
 def filter_pass(prep: Prepared, gate: BoolArray) -> tuple[npt.NDArray[np.float32], ...]:
     """The five filters over the trace, updated where ``gate`` (else frozen). ``(n,)`` each.
+
+    Each filter is ``y = fl32(fl32(a * y) + b_k)`` (PX4's ``AlphaFilter`` in float32) where it
+    updates, reset to 0 or held elsewhere. Runs of plain updates (finite input, no reset) go
+    through ``scipy.signal.lfilter`` in float32, which performs exactly these two roundings
+    per step (its state is ``fl32(0 * b + a * y)``, and adding an exact 0 changes nothing), so
+    the result equals the reference bit for bit; the cycles between runs (held, reset, a
+    non-finite input) are stepped one at a time. Where a guarded filter overflows inside a run
+    (the reference then holds its value), the whole pass falls back to :func:`filter_pass_loop`.
+    """
+    n = gate.shape[0]
+    g = np.asarray(gate, dtype=np.bool_)
+    b32 = tuple(np.asarray(b, dtype=np.float32) for b in prep.b_u)
+    acc = g & np.asarray(prep.acc_update, dtype=np.bool_)
+    specs = (  # (a, input, updates, resets, guarded: a non-finite result holds the value)
+        (m.A_XY, b32[0], g, prep.xy_reset, True),
+        (m.A_Z, b32[1], g, None, True),
+        (m.A_AS, b32[2], g, prep.as_invalid, False),
+        (m.A_ACC, b32[3], acc, None, False),
+        (m.A_ROT, b32[4], g, None, True),
+    )
+    out = []
+    for a, b, upd, reset, guarded in specs:
+        with np.errstate(all="ignore"):  # NaN and inf inputs step as the firmware's floats do
+            y = _recurrence(np.float32(a), b, upd, reset, guarded, n)
+        if y is None:
+            return filter_pass_loop(prep, gate)
+        out.append(y)
+    return tuple(out)
+
+
+def _recurrence(
+    a: np.float32,
+    b: npt.NDArray[np.float32],
+    update: BoolArray,
+    reset: BoolArray | None,
+    guarded: bool,
+    n: int,
+) -> npt.NDArray[np.float32] | None:
+    """One filter of :func:`filter_pass` (None: a guarded run overflowed)."""
+    f32 = np.float32
+    finite = np.isfinite(b)
+    resets = update & reset if reset is not None else np.zeros(n, dtype=np.bool_)
+    plain = update & finite & ~resets
+    # cycles outside the runs that change the value: a reset, or an unguarded non-finite step
+    events = resets | (update & ~finite & ~resets) if not guarded else resets
+    out = np.empty(n, dtype=f32)
+    y = f32(0.0)
+    edges = np.flatnonzero(np.diff(plain.astype(np.int8), prepend=np.int8(0), append=np.int8(0)))
+    lo = 0
+    num, den = np.ones(1, dtype=f32), np.array([1.0, -a], dtype=f32)
+    for s, e in zip(edges[0::2].tolist(), edges[1::2].tolist(), strict=True):
+        y = _between(out, y, lo, s, events, resets, b, a)
+        run, _ = lfilter(num, den, b[s:e], zi=np.array([a * y], dtype=f32))
+        if guarded and not np.isfinite(run).all():
+            return None
+        out[s:e] = run
+        y = f32(run[-1])
+        lo = e
+    _between(out, y, lo, n, events, resets, b, a)
+    return out
+
+
+def _between(
+    out: npt.NDArray[np.float32],
+    y: np.float32,
+    lo: int,
+    hi: int,
+    events: BoolArray,
+    resets: BoolArray,
+    b: npt.NDArray[np.float32],
+    a: np.float32,
+) -> np.float32:
+    """Fill ``out[lo:hi]`` (no plain update there): held, but 0 from a reset and one exact
+    float32 step at an unguarded non-finite input. Returns the value at ``hi - 1``."""
+    pos = lo
+    for k in (np.flatnonzero(events[lo:hi]) + lo).tolist():
+        out[pos:k] = y
+        y = np.float32(0.0) if resets[k] else np.float32(a * y) + b[k]
+        out[k] = y
+        pos = k + 1
+    out[pos:hi] = y
+    return y
+
+
+def filter_pass_loop(prep: Prepared, gate: BoolArray) -> tuple[npt.NDArray[np.float32], ...]:
+    """:func:`filter_pass` one cycle at a time (its fallback, and the form it is tested against).
 
     Exact float32: each product/sum is computed in float64 and rounded to float32 through a
     one-element ``array('f')``. A float32*float32 product is exact in float64, and rounding a
