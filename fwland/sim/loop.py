@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import operator
 import time
+from array import array
 from dataclasses import dataclass
 
 import numpy as np
@@ -68,10 +69,12 @@ MAX_HEIGHT_M = 5000.0
 
 @dataclass
 class Recording:
-    """The recorded rows (JSBSim units, :data:`fwland.sim.session.STATE_PROPS` then per
-    contact WOW, AGL and load) and when the vehicle had stopped (nan: never)."""
+    """The recorded rows, flat (JSBSim units; each row :data:`fwland.sim.session.STATE_PROPS`
+    then per contact WOW, AGL and load: ``n_columns`` doubles) and when the vehicle had
+    stopped (nan: never)."""
 
-    rows: list[list[float]]
+    rows: array
+    n_columns: int
     n_contacts: int
     t_stopped_s: float
     jsbsim_steps: int = 0  # after the prime, preroll not counted
@@ -123,7 +126,7 @@ def fly(
     launch = plan.launch
     f_scale = LBF_N / (sess.get("inertia/mass-slugs") * SLUG_KG)  # as sim.record's f_*
     deadline = math.inf if timeout_s is None else time.perf_counter() + timeout_s
-    rows: list[list[float]] = []
+    rows = array("d")
     t_end, t_rest, rest_since = plan.t_max_s, math.nan, math.nan
     hand_live = True
     n_steps = 0
@@ -136,7 +139,7 @@ def fly(
     run()
     sess.fdm.resume_integration()
     update = pilot.update
-    append = rows.append
+    append = rows.extend  # flat doubles: no list of lists to convert after the run
     max_h_ft, max_v_fps = MAX_HEIGHT_M / FT_M, MAX_SPEED_M_S / FT_M
     call = operator.call
     for i in range(len(gust)):
@@ -229,7 +232,7 @@ def fly(
             raise SimulationTimeout(
                 f"{sess.af.name}: over {timeout_s} s wall clock at t = {t:.1f} s"
             )
-    return Recording(rows, k, t_rest, n_steps)
+    return Recording(rows, len(getters), k, t_rest, n_steps)
 
 
 def _observe(row: list[float], st: State, t: float, wow: slice, agl: slice) -> bool:

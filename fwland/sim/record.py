@@ -159,7 +159,7 @@ def build_trace(
     control) rates;
     ``gust``: the loop's gust series at 10 m (m/s per sample; None: none)."""
     rate_hz = rates_hz[0]
-    data = np.asarray(rec.rows, dtype=np.float64)
+    data = np.frombuffer(rec.rows, dtype=np.float64).reshape(-1, rec.n_columns)
     n, k = data.shape[0], rec.n_contacts
     af = get_airframe(draw.key.airframe)
     t = np.arange(n) / rate_hz
