@@ -5,8 +5,14 @@ Prints, each on its own line as ``name: value`` and measured in this one run:
 - ``grid_21x21_over_single_point``: run_grid time for a 21 x 21 LNDFW_AIRSPD_MAX x
   LNDFW_VELI_MAX grid divided by run_grid time for one point (goal <= 2);
 - ``cycle_points_per_s``: (cycles x points) / s for the 21 x 21 grid;
-- the underlying seconds (``filter_pass_s``: the parameter-free float32 filter loop that
-  dominates one point) and the reference's cycles per second for comparison.
+- the underlying seconds (``filter_pass_s``: the parameter-free float32 filters) and the
+  reference's cycles per second for comparison.
+
+The ratio's goal dates from when the filters, run one cycle at a time, dominated a single
+point. Since they run through float32 ``lfilter`` (issue 14, ``fwland.detector.fast_landed``)
+a single point costs about 8 x less and the 21 x 21 grid about 2.3 x less (measured on this
+bench: 67.9 -> 8.7 ms and 106.6 -> 46.9 ms), so the ratio rose to about 5: the grid's own
+per-point work did not change, one point got cheaper.
 
 Usage: ``python scripts/bench_detector.py [--repeat N]``
 """

@@ -2,8 +2,9 @@
 landed hysteresis for every point of a grid (see :mod:`fwland.detector.fast`).
 
 1. The five filters have no parameters. They are run once per trace with the gate "armed
-   input, fresh local position, no clamp" in a tight loop with exact float32 rounding
-   (:func:`filter_pass`).
+   input, fresh local position, no clamp", with exact float32 rounding (:func:`filter_pass`:
+   float32 ``lfilter`` over the stretches of plain updates, :func:`filter_pass_loop` the
+   cycle-by-cycle form it equals).
 2. Rows (cycles) are classified against the whole grid: *uniform true* (gate closed, or every
    filter below the smallest threshold of its parameter), *uniform false* (some filter at or
    above its largest threshold, or NaN) and *ambiguous*. Only ambiguous rows are compared
