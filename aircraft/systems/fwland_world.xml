@@ -8,7 +8,8 @@
       u(h) = u10 ln(max(h, z0') / z0) / ln(10 m / z0),   z0' = 1.0001 z0 (never exactly 0),
 
   written to atmosphere/wind-mag-fps; FGWinds keeps the direction (atmosphere/psiw-rad, the
-  direction the air moves to) and reads it on the next step, i.e. 1/600 s later. One function:
+  direction the air moves to) and reads it on the next step (1/600 s later near the ground,
+  1/200 s in free flight: docs/world.md "Integration"). One function:
   this runs at every step of every flight (scripts/bench_sim.py).
 
   Inputs (set once per run by fwland.sim.session.set_environment): fwland/wind/u10-fps,
