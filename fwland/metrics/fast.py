@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fwland.core.arrays import BoolArray, FloatArray, IntArray
+from fwland.core.arrays import BoolArray, FloatArray, IntArray, sparse_nonzero
 from fwland.metrics.definitions import DEFAULT_SETTINGS, GridLike, MetricSettings, RunMetrics
 from fwland.metrics.truth import (
     Truth,
@@ -32,7 +32,7 @@ class _Intervals:
 
 def _landed_intervals(landed: BoolArray) -> _Intervals:
     n = landed.shape[0]
-    rows, cols = np.nonzero(landed[1:] != landed[:-1])
+    rows, cols = sparse_nonzero(landed[1:] != landed[:-1])
     rows = rows + 1
     boot = np.nonzero(landed[0])[0]
     ev_col = np.concatenate([boot, cols]).astype(np.int64)
@@ -78,7 +78,7 @@ def run_metrics(
     n, p = landed.shape
     t, dt, air = truth.t_s, cycle_dt(truth.t_s), truth.airborne
     iv = _landed_intervals(landed)
-    d_row, d_col = np.nonzero(disarm)
+    d_row, d_col = sparse_nonzero(disarm)
     d_col = d_col.astype(np.int64)
     # false landed: intervals begun in the air; the boot state only after the grace time
     cum_air = _prefix(air * dt)
