@@ -166,7 +166,8 @@ def stall(af: Airframe, a0_rad: float) -> Stall:
     return Stall(best[1], best[0], best[2])
 
 
-def _on_ground(fdm: Any, seconds: float) -> None:
+def touch_height_ft(fdm: Any) -> float:
+    """CG height (ft) at which the lowest contact just touches level ground (zero attitude)."""
     n = int(fdm["gear/num-units"])
     zs = []
     for i in range(n):
@@ -176,8 +177,13 @@ def _on_ground(fdm: Any, seconds: float) -> None:
                 break
             except KeyError:
                 continue
-    fdm["ic/h-agl-ft"] = (fdm["inertia/cg-z-in"] - min(zs)) / 12.0 + 0.01
-    fdm["ic/u-fps"] = 0.0
+    return (fdm["inertia/cg-z-in"] - min(zs)) / 12.0
+
+
+def rest_on_ground(fdm: Any, seconds: float = 3.0, u_m_s: float = 0.0) -> None:
+    """Start just above the ground at zero attitude and let the model settle on its contacts."""
+    fdm["ic/h-agl-ft"] = touch_height_ft(fdm) + 0.01
+    fdm["ic/u-fps"] = u_m_s / FT_M
     fdm["ic/theta-deg"] = 0.0
     fdm.run_ic()
     for _ in range(round(seconds / fdm.get_delta_t())):
@@ -188,7 +194,7 @@ def static_thrust(af: Airframe) -> tuple[float, float]:
     """(thrust N, rpm) at full throttle on the ground, held by friction 5 and brakes."""
     sess = Session(af, af.physics_dt_s, 0)
     fdm = sess.fdm
-    _on_ground(fdm, 1.0)
+    rest_on_ground(fdm, 1.0)
     for pre in sess.contact_prefix:
         fdm[f"{pre}/static_friction_coeff"] = 5.0
         fdm[f"{pre}/dynamic_friction_coeff"] = 5.0
@@ -216,7 +222,7 @@ class Rest:
 def rest(af: Airframe) -> Rest:
     """3 s on the ground at zero throttle (module docstring)."""
     fdm = _session(af)
-    _on_ground(fdm, 3.0)
+    rest_on_ground(fdm, 3.0)
     h = fdm["position/h-agl-ft"] * FT_M
     theta = fdm["attitude/theta-rad"]
     rx, _ry, rz = af.pitot_position_m

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from fwland.sim.airframe_checks import rest_on_ground
 from fwland.sim.airframes import (
     AIRFRAMES,
     N_PER_LBF,
@@ -187,29 +188,6 @@ def set_friction(fdm: Any, af: Airframe, static_mu: float, sliding_mu: float) ->
 def _steps(fdm: Any, seconds: float) -> None:
     for _ in range(round(seconds / fdm.get_delta_t())):
         fdm.run()
-
-
-def touch_height_ft(fdm: Any) -> float:
-    """CG height (ft) at which the lowest contact just touches level ground (zero attitude)."""
-    n = int(fdm["gear/num-units"])
-    zs = []
-    for i in range(n):
-        for prefix in (f"gear/unit[{i}]", f"contact/unit[{i}]"):
-            try:
-                zs.append(fdm[f"{prefix}/z-position"])
-                break
-            except KeyError:
-                continue
-    return (fdm["inertia/cg-z-in"] - min(zs)) / 12.0
-
-
-def rest_on_ground(fdm: Any, seconds: float = 3.0, u_m_s: float = 0.0) -> None:
-    """Start just above the ground at zero attitude and let the model settle on its contacts."""
-    fdm["ic/h-agl-ft"] = touch_height_ft(fdm) + 0.01
-    fdm["ic/u-fps"] = u_m_s / FT_M
-    fdm["ic/theta-deg"] = 0.0
-    fdm.run_ic()
-    _steps(fdm, seconds)
 
 
 @pytest.mark.parametrize("name", NAMES)
