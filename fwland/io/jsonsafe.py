@@ -15,10 +15,22 @@ from typing import Any
 
 import numpy as np
 
+#: The element types a list of which is already JSON (each converts to itself; floats only
+#: need the non-finite check). A run record is mostly such lists, one per metric and path.
+_PLAIN_TYPES = frozenset({float, int, bool, str, type(None)})
+
 
 def json_safe(obj: Any, *, finite_only: bool = True) -> Any:
     """``obj`` as plain JSON types (see the module docstring); unknown types are left as they
     are, so ``json.dumps`` names them in its error."""
+    t = type(obj)
+    if t is list or t is tuple:
+        types = set(map(type, obj))
+        if types <= _PLAIN_TYPES:
+            # a flat list of plain values: the general path's result, without its recursion
+            if not finite_only or float not in types or _sum_is_finite(obj, types):
+                return list(obj)
+            return [None if type(v) is float and not math.isfinite(v) else v for v in obj]
     if isinstance(obj, Mapping):
         return {str(k): json_safe(v, finite_only=finite_only) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
@@ -34,3 +46,14 @@ def json_safe(obj: Any, *, finite_only: bool = True) -> Any:
     if isinstance(obj, os.PathLike):
         return os.fspath(obj)
     return obj
+
+
+def _sum_is_finite(values: list[Any] | tuple[Any, ...], types: set[type]) -> bool:
+    """True only if every value is a finite number (a nan or inf makes the sum non-finite; a
+    sum that overflows, or a str or None among them, says False and takes the slow path)."""
+    if not types <= {float, int, bool}:
+        return False
+    try:
+        return math.isfinite(sum(values))
+    except OverflowError:
+        return False
