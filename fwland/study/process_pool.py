@@ -205,7 +205,7 @@ class ProcessExecutor:
                 if not any(w.task_id is not None for w in self._workers):
                     ok = True
                     return
-                yield from self._collect(feed.pending, feed.retry)
+                yield from self._collect(fn, feed)
         finally:
             if not ok:  # exception, Ctrl-C or the caller stopped early: stop everything now
                 for w in self._workers:
@@ -245,10 +245,12 @@ class ProcessExecutor:
         busy = [w.started_s for w in self._workers if w.started_s is not None]
         return max(0.0, min(busy) + self.timeout_s - time.monotonic()) if busy else None
 
-    def _collect(
-        self, pending: dict[int, _Pending], retry: deque[int]
-    ) -> Iterator[tuple[Any, Any]]:
-        """Wait for at least one busy worker to finish, die or time out; yield what finished."""
+    def _collect(self, fn: Callable[[Any], Any], feed: _Feed) -> Iterator[tuple[Any, Any]]:
+        """Wait for at least one busy worker to finish, die or time out; yield what finished.
+        A worker that finished gets its next task before its result is yielded, so it flies
+        while the caller stores the result (the caller's time per result would otherwise be
+        idle time of the worker)."""
+        pending, retry = feed.pending, feed.retry
         busy = [w for w in self._workers if w.task_id is not None]
         handles: list[Any] = [w.conn for w in busy] + [w.process.sentinel for w in busy]
         ready = set(wait(handles, timeout=self._wait_timeout()))
@@ -262,7 +264,9 @@ class ProcessExecutor:
                 message = self._receive(w)  # the result may be there already
             if message is not None and message != _EOF:
                 w.task_id = w.started_s = None
-                yield pending.pop(tid).task, message[1]
+                done = pending.pop(tid).task
+                self._dispatch(fn, feed)
+                yield done, message[1]
             elif message == _EOF or w.process.sentinel in ready or not w.process.is_alive():
                 outcome = self._replace_dead(w, pending, retry)
                 if outcome is not None:
