@@ -38,9 +38,15 @@ from fwland.detector.fast_disarm import (
     rearm_follows,
 )
 from fwland.detector.fast_landed import Filters, Prepared, filter_pass, prepare, raw_and_landed
-from fwland.detector.hysteresis import seconds_to_us
+from fwland.detector.hysteresis import seconds_to_us_array
 from fwland.detector.inputs import DetectorInputs
-from fwland.detector.model import FILTER_COLUMNS, DetectorOutput, GridOutput, trigger_time_s
+from fwland.detector.model import (
+    FILTER_COLUMNS,
+    TRIGGER_TIME,
+    DetectorOutput,
+    GridOutput,
+    point_column,
+)
 from fwland.detector.reference import run_reference
 
 
@@ -76,7 +82,7 @@ def evaluate(prep: Prepared, filt: Filters, gate: BoolArray, pts: Sequence[Param
     armed = np.ones((n, p), dtype=np.bool_)  # whole-row writes: much faster than broadcasting
     armed[np.flatnonzero(~prep.armed_in)] = False
     chunk = GridChunk(landed, raw, disarm, armed, exact, next_armed, np.zeros(p, dtype=np.bool_))
-    trig_us = np.array([seconds_to_us(trigger_time_s(q)) for q in pts], dtype=np.int64)
+    trig_us = seconds_to_us_array(point_column(pts, TRIGGER_TIME))
     patch_after_disarm(chunk, kd, prep.t_us, trig_us)
     rows = np.flatnonzero(prep.clamp_in & prep.armed_in & prep.fresh)
     if rows.size:  # the clamp holds only where landed was True the cycle before

@@ -20,7 +20,8 @@ from fwland.core.arrays import BoolArray, FloatArray, IntArray
 from fwland.core.params import ParamSet
 from fwland.detector.commander import arming_start_index
 from fwland.detector.fast_landed import Prepared
-from fwland.detector.hysteresis import seconds_to_us
+from fwland.detector.hysteresis import seconds_to_us_array
+from fwland.detector.model import point_column
 
 
 @dataclass(frozen=True)
@@ -87,7 +88,7 @@ def first_disarm(
     cdl = disarm_land_s[runs.p]
     on = (cdl.astype(np.float32) > 0) & armed[s] & (runs.prev_fall >= 0)
     on &= runs.prev_fall >= arm_start[s]
-    delay = np.array([seconds_to_us(c) for c in cdl], dtype=np.int64)
+    delay = seconds_to_us_array(cdl)
     kd = np.searchsorted(t_us, t_us[s] + delay, side="left")
     fire = on & (kd < np.minimum(runs.end, arm_end[s]))
     if after is not None:
@@ -130,7 +131,7 @@ def first_preflight_disarm(
         np.concatenate((runs.p[fell] * stride + runs.end[fell], boot * stride)).astype(np.int64)
     )
     base = np.arange(p, dtype=np.int64) * stride
-    delay = np.array([seconds_to_us(v) if v > 0 else 0 for v in prflt_s], dtype=np.int64)
+    delay = np.where(prflt_s > 0, seconds_to_us_array(prflt_s), 0)
     prev = np.concatenate(([False], armed[:-1]))
     nxt_off = np.where(~armed, np.arange(n), n)
     arm_end = np.minimum.accumulate(nxt_off[::-1])[::-1]
@@ -196,8 +197,8 @@ def disarm_sequence(
     """
     n, p = landed.shape
     armed = prep.armed_in
-    cdl = np.array([q["COM_DISARM_LAND"] for q in pts], dtype=np.float64)
-    prflt = np.array([q["COM_DISARM_PRFLT"] for q in pts], dtype=np.float64)
+    cdl = point_column(pts, "COM_DISARM_LAND")
+    prflt = point_column(pts, "COM_DISARM_PRFLT")
     runs = landed_runs(landed)
     disarm = np.zeros((n, p), dtype=np.bool_)
     unencoded = np.full(p, -1, dtype=np.int64)

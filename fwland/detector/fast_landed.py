@@ -29,7 +29,11 @@ from fwland.core.arrays import BoolArray, FloatArray, IntArray
 from fwland.core.params import ParamSet
 from fwland.core.profiles import Profile
 from fwland.detector import model as m
-from fwland.detector.hysteresis import earliest_elapsed_index, seconds_to_us
+from fwland.detector.hysteresis import (
+    earliest_elapsed_index,
+    seconds_to_us,
+    seconds_to_us_array,
+)
 from fwland.detector.inputs import ATTITUDE_COLUMNS, DetectorInputs
 
 Filters = tuple[npt.NDArray[np.float32], ...]
@@ -275,10 +279,10 @@ def thresholds(points: Sequence[ParamSet]) -> dict[str, npt.NDArray[np.float32]]
     prof = points[0].profile_data
 
     def col(name: str) -> npt.NDArray[np.float32]:
-        return np.array([p[name] for p in points], dtype=np.float32)
+        return m.point_column(points, name).astype(np.float32)
 
     vxy = col("LNDFW_VEL_XY_MAX")
-    rot = np.array([p.get("LNDFW_ROT_MAX", math.inf) for p in points], dtype=np.float32)
+    rot = m.point_column(points, "LNDFW_ROT_MAX", math.inf).astype(np.float32)
     return {
         "as": col("LNDFW_AIRSPD_MAX"),
         "acc": col("LNDFW_XYACC_MAX"),
@@ -368,7 +372,7 @@ def raw_and_landed(
     if rows.size:
         np.maximum.accumulate(np.where(raw_amb, -1, rows[:, None]), axis=0, out=last_af[1:])
     pos = np.searchsorted(rows, idx, side="right")  # 1 + index of the last ambiguous row <= k
-    trig_us = np.array([seconds_to_us(m.trigger_time_s(q)) for q in pts], dtype=np.int64)
+    trig_us = seconds_to_us_array(m.point_column(pts, m.TRIGGER_TIME))
     groups = np.unique(trig_us)
     landed = np.zeros((n, p), dtype=np.bool_)
     for d in groups:

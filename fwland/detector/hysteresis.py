@@ -27,6 +27,12 @@ def seconds_to_us(value_s: float) -> int:
     return max(int(product), 0)
 
 
+def seconds_to_us_array(values_s: npt.ArrayLike) -> IntArray:
+    """:func:`seconds_to_us` of every element (finite values, as parameters are), int64."""
+    product = np.asarray(values_s, dtype=np.float64).astype(np.float32) * np.float32(1e6)
+    return np.maximum(product.astype(np.int64), 0)
+
+
 @dataclass
 class Hysteresis:
     """Scalar PX4 Hysteresis (mutable: the state is intrinsic, DESIGN rule 12).

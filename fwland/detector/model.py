@@ -10,6 +10,7 @@ never each other, except that the fast form runs the reference as its counted la
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -97,3 +98,42 @@ def trigger_time_s(params: ParamSet) -> float:
     """LNDFW_TRIG_TIME, or the profile's fixed trigger time (px4-1.8, px4-1.11)."""
     fixed = params.profile_data.fixed_trig_time_s
     return fixed if fixed is not None else params["LNDFW_TRIG_TIME"]
+
+
+#: :func:`point_column`'s name for :func:`trigger_time_s`.
+TRIGGER_TIME = "trigger_time_s"
+#: the last tuple of points seen with its columns, replaced as one pair (threads may share it)
+_last_points: list[tuple[Any, dict[tuple[str, float | None], FloatArray]]] = [((), {})]
+
+
+def point_column(points: Sequence[ParamSet], name: str, missing: float | None = None) -> FloatArray:
+    """``name``'s value at every point, float64 ``(P,)``, read-only (``missing`` where a point's
+    profile lacks the parameter; :data:`TRIGGER_TIME`: :func:`trigger_time_s`).
+
+    The columns of the last *tuple* of points are kept: a sweep's worker evaluates one tuple
+    for every flight and both airspeed paths, and the lookups per point are otherwise a
+    measurable part of an evaluation. Tuples of ParamSets are immutable, so the same object
+    always has the same columns.
+    """
+    memo: dict[tuple[str, float | None], FloatArray] | None = None
+    if type(points) is tuple:
+        last = _last_points[0]
+        if last[0] is not points:
+            last = (points, {})
+            _last_points[0] = last
+        memo = last[1]
+        found = memo.get((name, missing))
+        if found is not None:
+            return found
+    values: list[float | None]
+    if name == TRIGGER_TIME:
+        values = [trigger_time_s(q) for q in points]
+    elif missing is None:
+        values = [q[name] for q in points]
+    else:
+        values = [q.get(name, missing) for q in points]
+    col = np.array(values, dtype=np.float64)
+    col.flags.writeable = False
+    if memo is not None:
+        memo[(name, missing)] = col
+    return col

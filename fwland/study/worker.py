@@ -20,6 +20,7 @@ import numpy as np
 from fwland.core.params import ParamSet, make_params
 from fwland.core.trace import Trace
 from fwland.detector.fast import run_grid
+from fwland.detector.model import point_column
 from fwland.metrics.definitions import (
     BOOL_METRICS,
     COUNT_METRICS,
@@ -162,7 +163,7 @@ def evaluate_run(
         seed=seed,
         params=base if base is not None else points[0],
     )
-    disarm = np.array([float(p["COM_DISARM_LAND"]) for p in points])
+    disarm = point_column(points, "COM_DISARM_LAND")
     out: dict[str, RunMetrics] = {}
     margins: dict[str, dict[str, list[float]]] = {}
     airborne_s = 0.0

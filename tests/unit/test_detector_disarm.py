@@ -12,6 +12,7 @@ from fwland.detector.hysteresis import (
     hysteresis_reference,
     rise_delayed,
     seconds_to_us,
+    seconds_to_us_array,
 )
 from tests.helpers import cycles, run, step
 
@@ -40,6 +41,16 @@ def test_delays_are_float32_products_truncated_to_microseconds() -> None:
     assert seconds_to_us(2.0) == 2_000_000
     assert seconds_to_us(0.1) == 100_000
     assert seconds_to_us(-1.0) == 0
+
+
+def test_delays_of_an_array_equal_the_scalar_ones() -> None:
+    g = np.random.default_rng(5)
+    values = np.concatenate(
+        (g.uniform(-2.0, 30.0, 5000), g.integers(0, 3000, 500) / 100.0, [0.0, -0.0, 0.3, 1e-7])
+    )
+    expected = [seconds_to_us(float(v)) for v in values]
+    assert seconds_to_us_array(values).tolist() == expected
+    assert seconds_to_us_array(values).dtype == np.int64
 
 
 def test_array_hysteresis_equals_scalar_on_random_sequences() -> None:

@@ -47,3 +47,22 @@ def test_21_by_21_grid_equals_reference_on_sampled_points() -> None:
         np.testing.assert_array_equal(out.armed[:, j], ref.armed)
     # first axis varies slowest
     assert points[1]["LNDFW_VELI_MAX"] == 2.5 and points[21]["LNDFW_AIRSPD_MAX"] == 2.5
+
+
+def test_point_columns_follow_the_points_they_are_asked_for() -> None:
+    """fwland.detector.model.point_column keeps the columns of the last tuple of points: another
+    tuple (or a list) gets its own values, and the kept columns cannot be written to."""
+    from fwland.detector.model import TRIGGER_TIME, point_column
+
+    base = make_params("px4-1.18")
+    a = tuple(base.with_values({"LNDFW_AIRSPD_MAX": v}) for v in (4.0, 6.0))
+    b = tuple(base.with_values({"LNDFW_AIRSPD_MAX": v, "LNDFW_TRIG_TIME": 1.5}) for v in (9.0,))
+    assert point_column(a, "LNDFW_AIRSPD_MAX").tolist() == [4.0, 6.0]
+    assert point_column(a, "LNDFW_AIRSPD_MAX") is point_column(a, "LNDFW_AIRSPD_MAX")
+    assert point_column(b, "LNDFW_AIRSPD_MAX").tolist() == [9.0]
+    assert point_column(b, TRIGGER_TIME).tolist() == [1.5]
+    assert point_column(a, TRIGGER_TIME).tolist() == [base["LNDFW_TRIG_TIME"]] * 2
+    assert point_column(list(b), "LNDFW_AIRSPD_MAX").tolist() == [9.0]
+    assert point_column(a, "NO_SUCH_PARAM", 7.0).tolist() == [7.0, 7.0]
+    col = point_column(a, "LNDFW_VEL_Z_MAX")
+    assert not col.flags.writeable
