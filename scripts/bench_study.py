@@ -23,12 +23,12 @@ Prints one ``name: value`` line per figure, all measured in this run:
 * The floor JSBSim sets (``--floor-flights`` of the large sweep's draws, every k-th task, flown
   one after the other in this process, by the worker's own ``run_sim_point``):
   ``worker_s_per_flight`` (all of a flight's work in a worker), ``jsbsim_s_per_flight`` (the
-  part inside ``FGFDMExec.run()``, the integration itself, timed call by call; the timer adds
-  well under 1 %), ``jsbsim_share`` and ``ceiling_flights_per_s_jobs2`` = jobs /
-  ``jsbsim_s_per_flight``: the rate a sweep would reach at these physics rates if everything
-  but JSBSim's own integration cost nothing; ``python_budget_s_per_flight`` = jobs / 16.7 -
-  ``jsbsim_s_per_flight``, what the goal leaves per flight for the pilot, the loop, sensors,
-  detector, metrics and the parent together.
+  part inside ``FGFDMExec.run()``, the integration itself, timed call by call by
+  ``profile_flights.timed_jsbsim``; the timer adds well under 1 %), ``jsbsim_share`` and
+  ``ceiling_flights_per_s_jobs2`` = jobs / ``jsbsim_s_per_flight``: the rate a sweep would
+  reach at these physics rates if everything but JSBSim's own integration cost nothing;
+  ``python_budget_s_per_flight`` = jobs / 16.7 - ``jsbsim_s_per_flight``, what the goal leaves
+  per flight for the pilot, the loop, sensors, detector, metrics and the parent together.
 
 Each sweep runs in a fresh interpreter (``python -c``) so its memory and time are its own.
 The machine must be otherwise idle for the rates to mean anything.
@@ -50,8 +50,8 @@ from pathlib import Path
 from typing import Any
 
 import psutil  # type: ignore[import-untyped]
+from profile_flights import timed_jsbsim  # run as a script, this directory is first on sys.path
 
-from fwland.sim import session
 from fwland.sim.simulator import DEFAULT_PHYSICS
 from fwland.study import worker
 from fwland.study.plan import SweepConfig, plan_sweep
@@ -114,32 +114,6 @@ def run_sweep_measured(config: dict[str, Any], poll_s: float = 0.05) -> dict[str
     return result
 
 
-class _TimedFDM:
-    """An ``FGFDMExec`` whose ``run()`` adds its own wall time to ``spent[0]``; everything
-    else passes through (the loop binds ``fdm.run`` once per flight)."""
-
-    def __init__(self, fdm: Any, spent: list[float]) -> None:
-        self._fdm = fdm
-        clock, run = time.perf_counter, fdm.run
-
-        def timed_run() -> bool:
-            t0 = clock()
-            ok = run()
-            spent[0] += clock() - t0
-            return bool(ok)
-
-        self.run = timed_run
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._fdm, name)
-
-    def __getitem__(self, name: str) -> Any:
-        return self._fdm[name]
-
-    def __setitem__(self, name: str, value: Any) -> None:
-        self._fdm[name] = value
-
-
 def jsbsim_floor(config: dict[str, Any], n_flights: int) -> dict[str, float]:
     """Every k-th task of the sweep ``config`` (``n_flights`` of them) through the worker's
     ``run_sim_point`` in this process: seconds per flight in all and inside JSBSim's
@@ -148,23 +122,12 @@ def jsbsim_floor(config: dict[str, Any], n_flights: int) -> dict[str, float]:
         plan = plan_sweep(SweepConfig(**{**config, "output_dir": tmp}))
     tasks = list(plan.tasks())
     picked = tasks[:: max(1, len(tasks) // max(1, n_flights))][:n_flights]
-    spent = [0.0]
-    init = session.Session.__init__
-
-    def timed_init(self: session.Session, *args: Any, **kwargs: Any) -> None:
-        init(self, *args, **kwargs)
-        self.fdm = _TimedFDM(self.fdm, spent)  # type: ignore[assignment]
-
     worker.run_sim_point(picked[0])  # imports and caches: not counted
-    session.Session.__init__ = timed_init  # type: ignore[method-assign]
-    try:
-        spent[0] = 0.0
+    with timed_jsbsim() as spent:
         t0 = time.perf_counter()
         for task in picked:
             worker.run_sim_point(task)
         total = time.perf_counter() - t0
-    finally:
-        session.Session.__init__ = init  # type: ignore[method-assign]
     n = len(picked)
     return {"flights": n, "worker_s": total / n, "jsbsim_s": spent[0] / n}
 

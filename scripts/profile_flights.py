@@ -17,11 +17,13 @@ the plan, the initial conditions), ``sensors`` (trace -> detector inputs, both a
 from __future__ import annotations
 
 import argparse
+import contextlib
 import cProfile
 import pstats
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
 from typing import Any
 
 from fwland.sim import session as session_mod
@@ -29,14 +31,19 @@ from fwland.study.plan import SweepConfig, plan_sweep
 from fwland.study.worker import run_sim_point
 
 
-class _TimedFdm:
-    """``FGFDMExec`` with a Python-level ``run`` (visible to cProfile)."""
+class TimedFdm:
+    """``FGFDMExec`` with a Python-level ``run`` (visible to cProfile) that adds its own wall
+    time to ``spent[0]`` (the two clock reads add well under 1 % to a step)."""
 
-    def __init__(self, fdm: Any) -> None:
+    def __init__(self, fdm: Any, spent: list[float]) -> None:
         self._fdm = fdm
+        self._spent = spent
 
     def run(self) -> bool:
-        return bool(self._fdm.run())
+        t0 = time.perf_counter()
+        ok = self._fdm.run()
+        self._spent[0] += time.perf_counter() - t0
+        return bool(ok)
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._fdm, name)
@@ -48,14 +55,22 @@ class _TimedFdm:
         self._fdm[name] = value
 
 
-def _install_proxy() -> None:
+@contextlib.contextmanager
+def timed_jsbsim() -> Iterator[list[float]]:
+    """Meanwhile every new session's ``fdm`` is a :class:`TimedFdm`; yields the seconds spent
+    in ``run()`` so far (``[s]``)."""
+    spent = [0.0]
     init = session_mod.Session.__init__
 
     def wrapped(self: Any, *a: Any, **kw: Any) -> None:
         init(self, *a, **kw)
-        self.fdm = _TimedFdm(self.fdm)
+        self.fdm = TimedFdm(self.fdm, spent)
 
     session_mod.Session.__init__ = wrapped  # type: ignore[method-assign]
+    try:
+        yield spent
+    finally:
+        session_mod.Session.__init__ = init  # type: ignore[method-assign]
 
 
 #: stage -> (module file suffix, function name) whose cumulative time is the stage's.
@@ -103,17 +118,17 @@ def main() -> int:
     ap.add_argument("--every", type=int, default=1, help="fly every n-th task only")
     ap.add_argument("--top", type=int, default=0, help="also print the top N functions")
     args = ap.parse_args()
-    _install_proxy()
     with tempfile.TemporaryDirectory() as tmp:
         plan = plan_sweep(SweepConfig(runs=args.runs, output_dir=tmp))
     tasks = list(plan.tasks())[:: args.every]
     prof = cProfile.Profile()
-    t0 = time.perf_counter()
-    prof.enable()
-    for task in tasks:
-        run_sim_point(task)
-    prof.disable()
-    total = time.perf_counter() - t0
+    with timed_jsbsim():
+        t0 = time.perf_counter()
+        prof.enable()
+        for task in tasks:
+            run_sim_point(task)
+        prof.disable()
+        total = time.perf_counter() - t0
     stats = pstats.Stats(prof)
     parts = breakdown(stats, total)
     print(f"flights: {len(tasks)}; {total:.2f} s under cProfile ({len(tasks) / total:.2f}/s)")
