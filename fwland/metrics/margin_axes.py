@@ -48,9 +48,9 @@ import numpy.typing as npt
 from fwland.core.params import ParamSet
 from fwland.core.profiles import Profile, get_profile
 from fwland.detector.fast_landed import filter_pass, prepare, thresholds
-from fwland.detector.hysteresis import earliest_elapsed_index, seconds_to_us
+from fwland.detector.hysteresis import earliest_elapsed_index, seconds_to_us, seconds_to_us_array
 from fwland.detector.inputs import DetectorInputs
-from fwland.detector.model import trigger_time_s
+from fwland.detector.model import TRIGGER_TIME, point_column, trigger_time_s
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -271,7 +271,7 @@ def trigger_axis(sig: MarginSignals, points: Sequence[ParamSet], raw: BoolArray)
     w = np.where(raw, np.where(last_false < 0, -np.inf, -(run_us + 1) * 1e-6), np.inf)
     fail_cum = np.zeros((n + 1, p), dtype=np.int32)
     np.cumsum(~raw, axis=0, out=fail_cum[1:])
-    z0 = -np.array([seconds_to_us(trigger_time_s(q)) * 1e-6 for q in points])
+    z0 = -np.asarray(seconds_to_us_array(point_column(points, TRIGGER_TIME)) * 1e-6, np.float64)
     all_fail = np.concatenate([[0], np.cumsum(~raw.any(axis=1))]).astype(np.int64)
     ks = np.arange(n, dtype=np.int64)
     return Axis(TRIGGER_AXIS, w, z0, -1.0, fail_cum, None, ks, all_fail)

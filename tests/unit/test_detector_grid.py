@@ -8,6 +8,7 @@ from fwland.core.grid import grid_points, parse_grid
 from fwland.core.params import make_params
 from fwland.core.seeding import rng
 from fwland.detector.fast import run_grid
+from fwland.detector.model import TRIGGER_TIME, point_column
 from fwland.detector.reference import run_reference
 from tests.helpers import cycles
 
@@ -52,8 +53,6 @@ def test_21_by_21_grid_equals_reference_on_sampled_points() -> None:
 def test_point_columns_follow_the_points_they_are_asked_for() -> None:
     """fwland.detector.model.point_column keeps the columns of the last tuple of points: another
     tuple (or a list) gets its own values, and the kept columns cannot be written to."""
-    from fwland.detector.model import TRIGGER_TIME, point_column
-
     base = make_params("px4-1.18")
     a = tuple(base.with_values({"LNDFW_AIRSPD_MAX": v}) for v in (4.0, 6.0))
     b = tuple(base.with_values({"LNDFW_AIRSPD_MAX": v, "LNDFW_TRIG_TIME": 1.5}) for v in (9.0,))
